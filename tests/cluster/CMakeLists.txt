@@ -9,15 +9,6 @@ function(dptune_cluster_test name label)
   add_dependencies(cluster_${name}_test dptune)
 endfunction()
 
-dptune_cluster_test(security security)
+dptune_cluster_test(security "security;dds")
 dptune_cluster_test(netns netns)
 dptune_cluster_test(docker docker)
-
-# gtest_discover_tests keeps only the first label of a list: a ctest include file, run after the
-# discovered tests' one, labels every security test "security;dds" (so ctest -L dds runs them).
-file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/security_labels.cmake
-  "foreach(t IN LISTS cluster_security_test_TESTS)\n"
-  "  set_tests_properties(\"\${t}\" PROPERTIES LABELS \"security;dds\")\n"
-  "endforeach()\n")
-set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
-  ${CMAKE_CURRENT_BINARY_DIR}/security_labels.cmake)

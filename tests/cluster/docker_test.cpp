@@ -12,6 +12,7 @@
 #include <set>
 
 #include "tests/cluster/cluster_support.hpp"
+#include "tests/support/skip.hpp"
 
 namespace dptune::testing {
 namespace {
@@ -44,8 +45,8 @@ class DockerFilesTest : public ::testing::Test {
     while ((n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) text.append(buffer, n);
     const int status = ::pclose(pipe);
     if (WIFEXITED(status) && WEXITSTATUS(status) == 3) {
-      GTEST_SKIP() << "PyYAML is missing for /usr/bin/python3 (Debian: python3-yaml; "
-                      "scripts/bootstrap installs it)";
+      DPTUNE_SKIP_FOR_MISSING_TOOL("PyYAML is missing for /usr/bin/python3 (Debian: python3-yaml; "
+                                   "scripts/bootstrap installs it)");
     }
     ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << text;
     files_ = nlohmann::json::parse(text, nullptr, false);
@@ -145,7 +146,9 @@ TEST_F(DockerFilesTest, RuntimePackagesExistAndProvideTheLinkedLibraries) {
       lists = lists || e.path().filename().string().find("_Packages") != std::string::npos;
     }
   }
-  if (!lists) GTEST_SKIP() << "apt lists are empty (apt-get update): cannot look packages up";
+  if (!lists) {
+    DPTUNE_SKIP_FOR_MISSING_TOOL("apt lists are empty (apt-get update): cannot look packages up");
+  }
   for (const auto& p : packages) {
     const std::string policy = Capture("apt-cache policy " + p + " 2>/dev/null");
     EXPECT_NE(policy.find("Candidate:"), std::string::npos) << p << " is not a Debian package";

@@ -18,6 +18,7 @@
 #include <set>
 
 #include "tests/cluster/cluster_support.hpp"
+#include "tests/support/skip.hpp"
 
 namespace dptune::testing {
 namespace {
@@ -116,7 +117,9 @@ class Lab {
 class NetnsTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (Shell("command -v ip >/dev/null 2>&1") != 0) GTEST_SKIP() << "iproute2 (ip) is missing";
+    if (Shell("command -v ip >/dev/null 2>&1") != 0) {
+      DPTUNE_SKIP_FOR_MISSING_TOOL("iproute2 (ip) is missing");
+    }
     // Probe first: creating a namespace needs CAP_SYS_ADMIN (root, or a privileged container).
     const std::string probe = std::string(kPrefix) + std::to_string(::getpid()) + "-probe";
     if (Shell("ip netns add " + probe + " >/dev/null 2>&1") != 0) {

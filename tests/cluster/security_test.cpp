@@ -29,6 +29,7 @@
 #include "common/dds/waitset.hpp"
 #include "common/dds/writer.hpp"
 #include "tests/cluster/cluster_support.hpp"
+#include "tests/support/skip.hpp"
 
 namespace dptune::testing {
 namespace {
@@ -36,7 +37,7 @@ namespace {
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#if defined(DPTUNE_SANITIZED)  // set by CMake for -DDPTUNE_SANITIZE builds (g++ or clang)
 constexpr bool kSanitized = true;  // episodes 5-15x slower
 constexpr auto kRunPatience = 360s;
 #else
@@ -68,10 +69,12 @@ class SecurityTest : public ::testing::Test {
  protected:
   void SetUp() override {
     if (!PluginsInstalled()) {
-      GTEST_SKIP() << "Cyclone DDS Security plugins (libdds_security_{auth,ac,crypto}.so, Debian "
-                      "package libddsc0debian) are not installed";
+      DPTUNE_SKIP_FOR_MISSING_TOOL("Cyclone DDS Security plugins (libdds_security_{auth,ac,crypto}"
+                                   ".so, Debian package libddsc0debian) are not installed");
     }
-    if (Which("openssl").empty()) GTEST_SKIP() << "openssl is not installed (scripts/make-pki)";
+    if (Which("openssl").empty()) {
+      DPTUNE_SKIP_FOR_MISSING_TOOL("openssl is not installed (scripts/make-pki)");
+    }
     dir_ = FreshDir("sec-" + CurrentTestName());
     tag_ = "dptune-sec-test-" + std::to_string(::getpid()) + "-" + CurrentTestName();
     // A domain of its own (1..200) besides the tag: the capture test filters on its ports.
@@ -537,7 +540,9 @@ bool AnyHolds(const std::vector<std::string>& payloads, const std::string& needl
 
 TEST_F(SecurityTest, NoGainValueTravelsInClearText) {
   const std::string tcpdump = Which("tcpdump");
-  if (tcpdump.empty()) GTEST_SKIP() << "tcpdump is not installed (scripts/bootstrap installs it)";
+  if (tcpdump.empty()) {
+    DPTUNE_SKIP_FOR_MISSING_TOOL("tcpdump is not installed (scripts/bootstrap installs it)");
+  }
   // A known candidate: the first particle starts at these gains.
   const std::vector<double> known = {1.2345678, 2.3456789, 3.4567891};
   const std::string config = WriteSlowConfig(

@@ -1,6 +1,6 @@
-# Label `threads`: runs under ThreadSanitizer in CI (scripts/sanitize thread).
+# Label `threads`: in-process thread-pool tests, run under ThreadSanitizer (scripts/sanitize).
 dptune_add_test(coordinator_tuning_run_test SOURCES tuning_run_test.cpp
-  LIBS dptune::coordinator GTest::gmock LABELS threads)
+  LIBS dptune::coordinator GTest::gmock LABELS unit threads)
 dptune_add_test(coordinator_caching_evaluator_test SOURCES caching_evaluator_test.cpp
   LIBS dptune::coordinator)
 dptune_add_test(coordinator_scenarios_test SOURCES scenarios_test.cpp

@@ -16,6 +16,9 @@ try:
     import numpy as np  # noqa: F401
     from scipy.integrate import solve_ivp
 except ImportError:
+    if os.environ.get("CI") == "true":
+        print("FAIL: python3-scipy is not installed, and CI installs every tool")
+        sys.exit(1)
     print("SKIP: python3-scipy is not installed")
     sys.exit(77)
 

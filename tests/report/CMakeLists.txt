@@ -7,7 +7,7 @@ dptune_add_test(report_progress_test SOURCES progress_test.cpp LIBS dptune::repo
 
 dptune_add_test(report_run_report_test
   SOURCES run_report_test.cpp report_reader.cpp xml_dom.cpp ../app/cli_runner.cpp
-  LIBS dptune::report nlohmann_json::nlohmann_json GTest::gmock)
+  LIBS dptune::report nlohmann_json::nlohmann_json GTest::gmock LABELS cli)
 target_compile_definitions(report_run_report_test PRIVATE DPTUNE_BIN="$<TARGET_FILE:dptune>")
 add_dependencies(report_run_report_test dptune)
 

@@ -15,6 +15,7 @@
 #include "tests/app/cli_runner.hpp"
 #include "tests/report/png_image.hpp"
 #include "tests/report/report_reader.hpp"
+#include "tests/support/skip.hpp"
 
 namespace dptune::testing {
 namespace {
@@ -126,8 +127,8 @@ class BrowserTest : public ::testing::Test {
  protected:
   void SetUp() override {
     if (!fs::exists(kChromium)) {
-      GTEST_SKIP() << kChromium << " is missing: install Debian's chromium (scripts/bootstrap) "
-                                   "to run the browser test";
+      DPTUNE_SKIP_FOR_MISSING_TOOL(kChromium << " is missing: install Debian's chromium "
+                                                "(scripts/bootstrap) to run the browser test");
     }
     work_ = FreshDir("browser");
   }
