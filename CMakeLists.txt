@@ -31,7 +31,21 @@ target_compile_options(dptune_warnings INTERFACE
 if(DPTUNE_SANITIZE)
   add_compile_options(-fsanitize=${DPTUNE_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${DPTUNE_SANITIZE})
+  # Tests that scale their work to the build (clang, unlike g++, defines no __SANITIZE_*__).
+  add_compile_definitions(DPTUNE_SANITIZED=1)
 endif()
+if(DPTUNE_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "DPTUNE_FUZZ=ON needs clang (CC=clang CXX=clang++): libFuzzer is clang's")
+endif()
+# With DPTUNE_FUZZ, the libraries a fuzz target drives get libFuzzer's coverage instrumentation,
+# so that it sees the branches of the decoders and validators, not only those of the target's own
+# file. Only those: in the simulator's hot loop the comparison hooks would slow the sanitized test
+# programs of the same build (scripts/sanitize address,undefined builds both) several times.
+function(dptune_fuzz_instrument target)
+  if(DPTUNE_FUZZ)
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link)
+  endif()
+endfunction()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Protobuf REQUIRED)

@@ -12,6 +12,7 @@ target_link_libraries(dptune_common
   PUBLIC dptune::proto dptune::sim spdlog::spdlog
   PRIVATE dptune_warnings)
 add_library(dptune::common ALIAS dptune_common)
+dptune_fuzz_instrument(dptune_common)  # config_fuzz
 
 # The Cyclone DDS adapters (RAII handles, QoS, Status conversion) live in common/dds.
 if(DPTUNE_WITH_DDS)

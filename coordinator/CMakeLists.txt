@@ -8,6 +8,7 @@ target_link_libraries(dptune_coordinator
   PUBLIC dptune::pso dptune::episode dptune::common dptune::checkpoint_proto Threads::Threads
   PRIVATE dptune_warnings)
 add_library(dptune::coordinator ALIAS dptune_coordinator)
+dptune_fuzz_instrument(dptune_coordinator)  # config_fuzz (run set-up)
 
 # The DDS side of the coordinator: DdsEvaluator (tasks to workers, re-issue, validation) and the
 # RunStatus publisher.
@@ -19,5 +20,6 @@ if(DPTUNE_WITH_DDS)
     PUBLIC dptune::coordinator dptune::dds
     PRIVATE nlohmann_json::nlohmann_json dptune_warnings)
   add_library(dptune::dds_coordinator ALIAS dptune_dds_coordinator)
+  dptune_fuzz_instrument(dptune_dds_coordinator)  # sample_fuzz, worker_status_fuzz
 endif()
 add_subdirectory(report)

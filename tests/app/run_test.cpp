@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/app/cli_runner.hpp"
+#include "tests/support/sanitized.hpp"
 
 namespace dptune::testing {
 namespace {
@@ -141,9 +142,13 @@ TEST(RunCliTest, FullDiskIsAClearErrorAtStart) {
 // --resume finishes it with the result of an uninterrupted run, bit for bit.
 TEST(RunCliTest, InterruptAndResumeGiveTheUninterruptedResult) {
   const std::string dir = FreshDir("run-signal");
+  // Long enough that the SIGINT (after 300 ms) lands mid-run; under a sanitizer an iteration is
+  // 10-30x slower, so a quarter of the iterations still leaves a wide margin.
+  const int iterations = kSanitized ? 30 : 120;
   const std::string config = WriteConfig(
-      dir, "optimizer { max_iterations: 120 max_stall_iterations: 1000 cache: false }");
-  ASSERT_NO_FATAL_FAILURE(RunWholeAndInterrupted(config, dir, 120));
+      dir, "optimizer { max_iterations: " + std::to_string(iterations) +
+               " max_stall_iterations: 1000 cache: false }");
+  ASSERT_NO_FATAL_FAILURE(RunWholeAndInterrupted(config, dir, iterations));
 
   const CliResult resumed = RunDptune("run --in-process -q -c " + config + " --resume " + dir + "/parts");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
@@ -166,9 +171,9 @@ scenario { t_final_s: 600 }
 cost { objectives: [ISE, EFFORT] }
 search { name: "kq1" lower: 0.01 upper: 10 }
 search { name: "kq3" lower: 0.01 upper: 10 }
-optimizer { swarm_size: 16 max_iterations: 200 seed: 3 archive_size: 40 }
+optimizer { swarm_size: 16 max_iterations: )" << (kSanitized ? 50 : 200) << R"( seed: 3 archive_size: 40 }
 )";
-  ASSERT_NO_FATAL_FAILURE(RunWholeAndInterrupted(config, dir, 200));
+  ASSERT_NO_FATAL_FAILURE(RunWholeAndInterrupted(config, dir, kSanitized ? 50 : 200));
 
   // A single-objective config is refused for this checkpoint, before anything is written.
   const std::string scalar = WriteConfig(dir, "optimizer { max_iterations: 3 }");

@@ -38,7 +38,7 @@ namespace fs = std::filesystem;
 /// Generous bound for a whole run on a loaded 2-core machine; three times that under a sanitizer
 /// (ASan/TSan episodes are 5-15x slower: a 200-iteration run on one worker took > 120 s under
 /// ASan on a loaded machine). A bound, never a measurement: a passing run takes a fraction.
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#if defined(DPTUNE_SANITIZED)  // set by CMake for -DDPTUNE_SANITIZE builds (g++ or clang)
 inline constexpr auto kRunPatience = std::chrono::seconds(360);
 #else
 inline constexpr auto kRunPatience = std::chrono::seconds(120);

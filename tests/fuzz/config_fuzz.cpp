@@ -5,8 +5,17 @@
 #include <cstdint>
 #include <string_view>
 
+#include <google/protobuf/stubs/logging.h>
+
 #include "common/config.hpp"
 #include "coordinator/run_setup.hpp"
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  // protobuf logs every string field with invalid UTF-8 it serialises: thousands of lines a
+  // second here, none of them a finding.
+  google::protobuf::SetLogHandler(nullptr);
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
