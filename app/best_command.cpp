@@ -32,19 +32,22 @@ std::string Seconds(double s) {
 }
 
 // The best.json fields, from a RunStatus sample.
-nlohmann::json ToBestJson(const RunInfo& r) {
+nlohmann::json ToBestJson(const messages::RunStatusMessage& r) {
+  const std::string state(messages::ToString(r.state));
   nlohmann::json j;
   j["run_id"] = r.run_id;
   j["cost"] = std::isfinite(r.best_cost) ? nlohmann::json(r.best_cost) : nlohmann::json(nullptr);
   j["gains"] = nlohmann::json::object();
-  for (size_t i = 0; i < r.names.size() && i < r.gains.size(); ++i) j["gains"][r.names[i]] = r.gains[i];
+  for (size_t i = 0; i < r.gain_names.size() && i < r.best_gains.size(); ++i) {
+    j["gains"][r.gain_names[i]] = r.best_gains[i];
+  }
   j["iterations"] = r.iteration;
   j["evaluations"] = r.evaluations;
   j["cache_hits"] = r.cache_hits;
-  j["stop_reason"] = r.state == "finished" || r.state == "failed" ? r.stop_reason : "running";
+  j["stop_reason"] = state == "finished" || state == "failed" ? r.stop_reason : "running";
   j["seed"] = r.seed;
   j["elapsed_s"] = r.elapsed_s;
-  j["state"] = r.state;
+  j["state"] = state;
   j["max_iterations"] = r.max_iterations;
   j["workers_alive"] = r.workers_alive;
   return j;
@@ -169,8 +172,8 @@ int RunBest(const BestCommandOptions& o) {
   if (!participant.ok()) return Fail(participant.status());
   auto snapshot = ReadDomain(*participant, o.timeout_s, o.run_id, false);
   if (!snapshot.ok()) return Fail(snapshot.status());
-  std::vector<RunInfo> runs;
-  for (RunInfo& r : snapshot->runs) {
+  std::vector<messages::RunStatusMessage> runs;
+  for (messages::RunStatusMessage& r : snapshot->runs) {
     if (o.run_id.empty() || r.run_id == o.run_id) runs.push_back(std::move(r));
   }
   if (runs.empty()) {
@@ -183,12 +186,12 @@ int RunBest(const BestCommandOptions& o) {
       std::printf("%s\n", ToBestJson(runs[0]).dump(2).c_str());
     } else {
       nlohmann::json all = nlohmann::json::array();
-      for (const RunInfo& r : runs) all.push_back(ToBestJson(r));
+      for (const messages::RunStatusMessage& r : runs) all.push_back(ToBestJson(r));
       std::printf("%s\n", all.dump(2).c_str());
     }
     return 0;
   }
-  for (const RunInfo& r : runs) PrintText(ToBestJson(r));
+  for (const messages::RunStatusMessage& r : runs) PrintText(ToBestJson(r));
   return 0;
 }
 

@@ -148,6 +148,7 @@ int RunCoordinator(const CoordinatorParams& params) {
   eo.min_workers = params.min_workers;
   eo.max_attempts = params.max_attempts;
   eo.task_timeout = std::chrono::milliseconds(static_cast<int64_t>(params.task_timeout_s * 1e3));
+  eo.max_batch = params.max_batch;
   eo.stop_requested = params.give_up != nullptr ? params.give_up : &StopRequested();
   if (Status s = eo.Validate(); !s.ok()) return Fail(s);
 
@@ -157,6 +158,7 @@ int RunCoordinator(const CoordinatorParams& params) {
   if (!evaluator.ok()) return Fail(evaluator.status());
   DdsEvaluator& dds_evaluator = **evaluator;
   auto publisher = RunStatusPublisher::Create(*participant, *setup, options->run_id,
+                                              options->output_dir,
                                               [&] { return dds_evaluator.workers_alive(); });
   if (!publisher.ok()) return Fail(publisher.status());
   if (Status s = (*publisher)->PublishStarting(); !s.ok()) return Fail(s);
@@ -177,12 +179,13 @@ int RunCoordinator(const CoordinatorParams& params) {
   auto result = RunTuning(*setup, dds_evaluator, *options, &observers);
   progress.Finish();
 
-  const DdsStats& stats = dds_evaluator.stats();
+  const DdsStats stats = dds_evaluator.stats();
   stats_file.Write();
-  spdlog::info("run {}: {} tasks issued, {} re-issued, {} duplicates, {} late, {} dropped",
-               options->run_id, stats.tasks_issued,
-               stats.reissued_lost + stats.reissued_deadline + stats.reissued_error,
-               stats.duplicates, stats.late, stats.dropped_total());
+  spdlog::info("run {}: {} jobs issued in {} tasks, {} re-issued, {} duplicates, {} late, {} "
+               "dropped",
+               options->run_id, stats.scheduler.tasks_issued, stats.scheduler.batches_issued,
+               stats.scheduler.reissued(), stats.scheduler.duplicates, stats.scheduler.late,
+               stats.scheduler.dropped_total());
   if (!result.ok()) {
     (void)(*publisher)->PublishFailed(result.status().message());
     const bool interrupted = options->stop_requested != nullptr && options->stop_requested->load();
@@ -206,7 +209,10 @@ int RunCoordinator(const CoordinatorParams& params) {
     }
     return Fail(result.status());
   }
-  if (Status s = (*publisher)->PublishFinished(*result); !s.ok()) {
+  const bool interrupted = result->stop_detail == "interrupted";
+  if (Status s = interrupted ? (*publisher)->PublishInterrupted()
+                             : (*publisher)->PublishFinished(*result);
+      !s.ok()) {
     spdlog::warn("run {}: RunStatus: {}", options->run_id, s.message());
   }
   // As in process: the results are complete without the report, so a failure is a warning.
@@ -240,6 +246,12 @@ void AddCoordinatorCommand(CLI::App& app, Action& run) {
   cmd->add_option("--task-timeout", p->task_timeout_s,
                   "Per-task deadline in seconds (0: adaptive, at least 10 s)")
       ->check(CLI::Range(0.0, 86400.0));
+  cmd->add_option("--max-batch", p->max_batch,
+                  "Most jobs (episodes) per task message; the coordinator sizes each batch from "
+                  "the workers' free slots and the episode cost seen (1: no batching). The result "
+                  "does not depend on it")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
   AddSecurityOptions(*cmd, p->security, "coordinator");
   // `dptune run` (app/run_command.cpp, registered before the DDS commands) gets its DDS-only
   // --security/--identity here, so that a build without DDS has neither.

@@ -10,6 +10,8 @@
 #include <CLI/CLI.hpp>
 
 #include "app/run_common.hpp"
+#include "common/dds/messages/run_status.hpp"
+#include "common/dds/messages/worker_status.hpp"
 #include "common/dds/participant.hpp"
 #include "common/status.hpp"
 
@@ -53,6 +55,7 @@ struct CoordinatorParams {
   int min_workers = 1;
   int max_attempts = 5;
   double task_timeout_s = 0.0;  ///< 0: adaptive
+  int max_batch = 64;           ///< jobs per Task at most
   std::string dds_config;       ///< explicit Cyclone config (dptune run), "" otherwise
   SecurityOptions security;     ///< --security / --identity (default identity coordinator)
   /// Stops waiting for workers (defaults to the stop signal flag).
@@ -63,37 +66,10 @@ struct CoordinatorParams {
 /// exit code.
 int RunCoordinator(const CoordinatorParams& params);
 
-/// A run as its RunStatus sample shows it.
-struct RunInfo {
-  std::string run_id;
-  std::string state;  ///< starting, running, finished, failed
-  uint32_t iteration = 0;
-  uint32_t max_iterations = 0;
-  uint64_t evaluations = 0;
-  uint64_t cache_hits = 0;
-  double best_cost = 0.0;
-  std::vector<std::string> names;
-  std::vector<double> gains;
-  std::string stop_reason;
-  uint64_t seed = 0;
-  double elapsed_s = 0.0;
-  uint32_t workers_alive = 0;
-};
-
-/// A live worker as its WorkerStatus sample shows it.
-struct WorkerInfo {
-  std::string name;
-  std::string host;
-  int32_t pid = 0;
-  uint32_t slots = 0;
-  uint32_t busy = 0;
-  uint64_t tasks_done = 0;
-  std::string state;  ///< idle, busy, leaving
-};
-
+/// What `best` and `status` read from the domain: the messages as decoded (one record each).
 struct DomainSnapshot {
-  std::vector<RunInfo> runs;       ///< by run id
-  std::vector<WorkerInfo> workers; ///< by name
+  std::vector<messages::RunStatusMessage> runs;        ///< by run id
+  std::vector<messages::WorkerStatusMessage> workers;  ///< by name
   /// Workers were asked for, but DDS Security does not let this identity read WorkerStatus
   /// (query clients may read RunStatus only).
   bool workers_not_permitted = false;

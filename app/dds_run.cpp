@@ -36,10 +36,10 @@ std::string UniqueTag() {
 
 // Starts `dptune worker` with CYCLONEDDS_URI = config; -1 on failure.
 pid_t SpawnWorker(const std::string& config, int domain, const std::string& name) {
-  const std::vector<std::string> args = {"dptune",    "--log-level", "warn",
-                                         "worker",    "--threads",   "1",
-                                         "--slots",   "2",           "--name",
-                                         name,        "--domain",    std::to_string(domain)};
+  // One thread per process; the coordinator sizes the batches it sends (docs/dds.md).
+  const std::vector<std::string> args = {"dptune", "--log-level", "warn", "worker", "--threads",
+                                         "1",      "--name",      name,   "--domain",
+                                         std::to_string(domain)};
   std::vector<char*> argv;
   for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <thread>
 
@@ -10,10 +11,9 @@
 
 #include "app/commands.hpp"
 #include "app/dds_common.hpp"
+#include "common/dds/messages/run_status.hpp"
+#include "common/dds/messages/worker_status.hpp"
 #include "common/dds/qos.hpp"
-#include "common/dds/reader.hpp"
-#include "common/dds/sample.hpp"
-#include "common/dds/topic.hpp"
 #include "common/dds/waitset.hpp"
 
 namespace dptune::app {
@@ -25,59 +25,6 @@ using namespace std::chrono_literals;
 /// Discovery of writers that exist takes a few ms on loopback; give it this long before deciding
 /// that all matched writers have delivered.
 constexpr auto kSettle = 250ms;
-
-const char* RunStateName(dptune_dds_RunState s) {
-  switch (s) {
-    case dptune_dds_RUN_STARTING: return "starting";
-    case dptune_dds_RUN_RUNNING: return "running";
-    case dptune_dds_RUN_FINISHED: return "finished";
-    case dptune_dds_RUN_FAILED: return "failed";
-  }
-  return "unknown";
-}
-
-const char* WorkerStateName(dptune_dds_WorkerState s) {
-  switch (s) {
-    case dptune_dds_WORKER_IDLE: return "idle";
-    case dptune_dds_WORKER_BUSY: return "busy";
-    case dptune_dds_WORKER_LEAVING: return "leaving";
-  }
-  return "unknown";
-}
-
-RunInfo ToRunInfo(const dptune_dds_RunStatus& s) {
-  RunInfo r;
-  r.run_id = dds::ToString(s.run_id);
-  r.state = RunStateName(s.state);
-  r.iteration = s.iteration;
-  r.max_iterations = s.max_iterations;
-  r.evaluations = s.evaluations;
-  r.cache_hits = s.cache_hits;
-  r.best_cost = s.best_cost;
-  if (auto g = dds::SequenceToVector(s.best_gains, dptune_dds_MAX_GAINS, "best_gains"); g.ok()) {
-    r.gains = std::move(*g);
-  }
-  if (auto n = dds::StringsToVector(s.gain_names, dptune_dds_MAX_GAINS, "gain_names"); n.ok()) {
-    r.names = std::move(*n);
-  }
-  r.stop_reason = dds::ToString(s.stop_reason);
-  r.seed = s.seed;
-  r.elapsed_s = s.elapsed_s;
-  r.workers_alive = s.workers_alive;
-  return r;
-}
-
-WorkerInfo ToWorkerInfo(const dptune_dds_WorkerStatus& s) {
-  WorkerInfo w;
-  w.name = dds::ToString(s.worker_id);
-  w.host = dds::ToString(s.host);
-  w.pid = s.pid;
-  w.slots = s.slots;
-  w.busy = s.busy;
-  w.tasks_done = s.tasks_done;
-  w.state = WorkerStateName(s.state);
-  return w;
-}
 
 struct StatusCommandOptions {
   int domain = 0;
@@ -94,26 +41,27 @@ int RunStatusCommand(const StatusCommandOptions& o) {
   if (o.json) {
     nlohmann::json j;
     j["runs"] = nlohmann::json::array();
-    for (const RunInfo& r : snapshot->runs) {
+    for (const messages::RunStatusMessage& r : snapshot->runs) {
       j["runs"].push_back({{"run_id", r.run_id},
                            {"iteration", r.iteration},
                            {"max_iterations", r.max_iterations},
                            {"best_cost", std::isfinite(r.best_cost) ? nlohmann::json(r.best_cost)
                                                                     : nlohmann::json(nullptr)},
-                           {"state", r.state},
+                           {"state", messages::ToString(r.state)},
                            {"evaluations", r.evaluations},
                            {"workers_alive", r.workers_alive}});
     }
     if (snapshot->workers_not_permitted) j["workers_not_permitted"] = true;
     j["workers"] = nlohmann::json::array();
-    for (const WorkerInfo& w : snapshot->workers) {
-      j["workers"].push_back({{"name", w.name},
+    for (const messages::WorkerStatusMessage& w : snapshot->workers) {
+      j["workers"].push_back({{"name", w.worker_id},
                               {"host", w.host},
                               {"pid", w.pid},
+                              {"threads", w.threads},
                               {"slots", w.slots},
                               {"busy", w.busy},
-                              {"tasks_done", w.tasks_done},
-                              {"state", w.state}});
+                              {"tasks_done", w.jobs_done},
+                              {"state", messages::ToString(w.state)}});
     }
     std::printf("%s\n", j.dump(2).c_str());
     return 0;
@@ -122,11 +70,12 @@ int RunStatusCommand(const StatusCommandOptions& o) {
   if (!snapshot->runs.empty()) {
     std::printf("  %-28s %11s %18s %-9s %11s\n", "ID", "ITERATION", "BEST", "STATE", "EVALS");
   }
-  for (const RunInfo& r : snapshot->runs) {
+  for (const messages::RunStatusMessage& r : snapshot->runs) {
     char iteration[32];
     std::snprintf(iteration, sizeof iteration, "%u/%u", r.iteration, r.max_iterations);
     std::printf("  %-28s %11s %18.10g %-9s %11llu\n", r.run_id.c_str(), iteration, r.best_cost,
-                r.state.c_str(), static_cast<unsigned long long>(r.evaluations));
+                std::string(messages::ToString(r.state)).c_str(),
+                static_cast<unsigned long long>(r.evaluations));
   }
   if (snapshot->workers_not_permitted) {
     std::printf("workers on domain %d: not readable with identity %s (its grant has RunStatus "
@@ -139,9 +88,10 @@ int RunStatusCommand(const StatusCommandOptions& o) {
     std::printf("  %-28s %-20s %5s %5s %10s %-8s\n", "NAME", "HOST", "SLOTS", "BUSY", "DONE",
                 "STATE");
   }
-  for (const WorkerInfo& w : snapshot->workers) {
-    std::printf("  %-28s %-20s %5u %5u %10llu %-8s\n", w.name.c_str(), w.host.c_str(), w.slots,
-                w.busy, static_cast<unsigned long long>(w.tasks_done), w.state.c_str());
+  for (const messages::WorkerStatusMessage& w : snapshot->workers) {
+    std::printf("  %-28s %-20s %5u %5u %10llu %-8s\n", w.worker_id.c_str(), w.host.c_str(),
+                w.slots, w.busy, static_cast<unsigned long long>(w.jobs_done),
+                std::string(messages::ToString(w.state)).c_str());
   }
   return 0;
 }
@@ -150,12 +100,12 @@ int RunStatusCommand(const StatusCommandOptions& o) {
 
 Expected<DomainSnapshot> ReadDomain(const dds::Participant& participant, double timeout_s,
                                     const std::string& want_run, bool with_workers) {
-  auto run_topic = dds::RunStatusTopic::Create(participant);
+  auto run_topic = messages::CreateTopic<messages::RunStatusMessage>(participant);
   if (!run_topic.ok()) return run_topic.status();
   auto subscriber = participant.CreateSubscriber();
   if (!subscriber.ok()) return subscriber.status();
   auto run_reader =
-      dds::Reader<dptune_dds_RunStatus>::Create(*subscriber, *run_topic, dds::RunStatusQos());
+      messages::RunStatusReader::Create(*subscriber, *run_topic, dds::RunStatusQos());
   if (!run_reader.ok()) return run_reader.status();
   DomainSnapshot snapshot;
   // DDS Security refuses the WorkerStatus topic or reader to an identity without the grant
@@ -164,15 +114,15 @@ Expected<DomainSnapshot> ReadDomain(const dds::Participant& participant, double 
     return s.message().find(dds_strretcode(DDS_RETCODE_NOT_ALLOWED_BY_SECURITY)) !=
            std::string::npos;
   };
-  std::optional<dds::WorkerStatusTopic> worker_topic;
-  std::optional<dds::Reader<dptune_dds_WorkerStatus>> worker_reader;
+  std::optional<messages::TopicOf<messages::WorkerStatusMessage>> worker_topic;
+  std::optional<messages::WorkerStatusReader> worker_reader;
   if (with_workers) {
-    auto t = dds::WorkerStatusTopic::Create(participant);
+    auto t = messages::CreateTopic<messages::WorkerStatusMessage>(participant);
     if (!t.ok() && !not_permitted(t.status())) return t.status();
     if (t.ok()) {
       worker_topic.emplace(std::move(*t));
-      auto r = dds::Reader<dptune_dds_WorkerStatus>::Create(*subscriber, *worker_topic,
-                                                            dds::WorkerStatusReaderQos());
+      auto r = messages::WorkerStatusReader::Create(*subscriber, *worker_topic,
+                                                    dds::WorkerStatusReaderQos());
       if (!r.ok() && !not_permitted(r.status())) return r.status();
       if (r.ok()) worker_reader.emplace(std::move(*r));
     }
@@ -185,34 +135,37 @@ Expected<DomainSnapshot> ReadDomain(const dds::Participant& participant, double 
     if (Status s = waitset->AttachReader(*worker_reader, 2); !s.ok()) return s;
   }
 
-  std::map<std::string, RunInfo> runs;
-  std::map<std::string, WorkerInfo> workers;
+  std::map<std::string, messages::RunStatusMessage> runs;
+  std::map<std::string, messages::WorkerStatusMessage> workers;
   std::set<uint64_t> run_writers, worker_writers;
   const auto start = Clock::now();
   const auto deadline = start + std::chrono::duration_cast<Clock::duration>(
                                     std::chrono::duration<double>(timeout_s));
   for (;;) {
+    // A sample its codec refuses is left out (and its writer counted as delivered).
     auto taken = run_reader->Take(
-        [&](const dptune_dds_RunStatus& s, const dds::SampleMeta& meta) {
+        [&](Expected<messages::RunStatusMessage> s, const dds::SampleMeta& meta) {
           if (meta.instance_state != dds::InstanceState::kAlive) return;
-          RunInfo r = ToRunInfo(s);
           run_writers.insert(meta.publication_handle);
-          runs[r.run_id] = std::move(r);
+          if (!s.ok()) return;
+          const std::string id = s->run_id;
+          runs[id] = std::move(*s);
         },
-        [&](const dptune_dds_RunStatus& key, const dds::SampleMeta&) {
-          runs.erase(dds::ToString(key.run_id));
+        [&](const messages::RunStatusMessage::Key& key, const dds::SampleMeta&) {
+          runs.erase(key.run_id);
         });
     if (!taken.ok()) return taken.status();
     if (worker_reader) {
       auto wt = worker_reader->Take(
-          [&](const dptune_dds_WorkerStatus& s, const dds::SampleMeta& meta) {
+          [&](Expected<messages::WorkerStatusMessage> s, const dds::SampleMeta& meta) {
             if (meta.instance_state != dds::InstanceState::kAlive) return;
-            WorkerInfo w = ToWorkerInfo(s);
             worker_writers.insert(meta.publication_handle);
-            workers[w.name] = std::move(w);
+            if (!s.ok()) return;
+            const std::string id = s->worker_id;
+            workers[id] = std::move(*s);
           },
-          [&](const dptune_dds_WorkerStatus& key, const dds::SampleMeta&) {
-            workers.erase(dds::ToString(key.worker_id));
+          [&](const messages::WorkerStatusMessage::Key& key, const dds::SampleMeta&) {
+            workers.erase(key.worker_id);
           });
       if (!wt.ok()) return wt.status();
     }

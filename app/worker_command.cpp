@@ -1,3 +1,4 @@
+#include <chrono>
 #include <memory>
 
 #include "app/commands.hpp"
@@ -13,10 +14,26 @@ struct WorkerCommandOptions {
   WorkerNodeOptions node;
   int domain = 0;
   SecurityOptions security;
+  int64_t fake_episode_us = -1;
 };
+
+// Benchmarks of the coordinator and the transport (bench/dds_bench.sh): instead of an episode, a
+// busy wait of `us` microseconds and a synthetic cost (the squared distance of the gains from 1).
+EpisodeFunction FakeEpisode(int64_t us) {
+  return [us](const sim::EpisodeSpec&, std::span<const std::string>, std::span<const double> gains) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(us);
+    while (std::chrono::steady_clock::now() < until) {
+    }
+    CandidateEvaluation e;
+    for (double v : gains) e.cost += (v - 1.0) * (v - 1.0);
+    e.ise = e.cost;
+    return e;
+  };
+}
 
 int RunWorker(WorkerCommandOptions o) {
   if (Status s = o.node.Validate(); !s.ok()) return Fail(s);
+  if (o.fake_episode_us >= 0) o.node.episode = FakeEpisode(o.fake_episode_us);
   InstallStopSignalHandlers();
   o.node.stop_requested = &StopRequested();
   auto participant = CreateCommandParticipant(o.domain, false, "", o.security);
@@ -25,8 +42,10 @@ int RunWorker(WorkerCommandOptions o) {
   if (!node.ok()) return Fail(node.status());
   if (Status s = (*node)->Run(); !s.ok()) return Fail(s);
   const WorkerNodeStats stats = (*node)->stats();
-  spdlog::info("worker {}: {} episodes, {} errors answered, {} tasks dropped", (*node)->name(),
-               stats.tasks_done, stats.tasks_failed, stats.tasks_dropped);
+  spdlog::info("worker {}: {} episodes, {} errors answered, {} tasks dropped, {} stale jobs "
+               "skipped",
+               (*node)->name(), stats.jobs_done, stats.jobs_failed, stats.tasks_dropped,
+               stats.jobs_stale);
   return 0;
 }
 
@@ -41,14 +60,16 @@ void AddWorkerCommand(CLI::App& app, Action& run) {
       "until SIGINT/SIGTERM (the tasks in hand are finished first).");
   cmd->add_option("--threads", o->node.threads, "Episode threads (default: number of cores)")
       ->check(CLI::Range(1, 1024));
-  cmd->add_option("--slots", o->node.slots, "Tasks in flight (default: = --threads)")
-      ->check(CLI::Range(1, 4096));
+  cmd->add_option("--slots", o->node.slots,
+                  "Jobs (episodes) it accepts in hand, queued and running (default: "
+                  "2 x max(--threads, 64), room for two full batches)")
+      ->check(CLI::Range(1, 65536));
   cmd->add_option("--name", o->node.name, "Worker id (default: <hostname>-<pid>)");
   AddDomainOption(*cmd, o->domain);
   // Each worker process should get its own identity (worker-1, worker-2, ...): a shared one
   // works, but cannot be revoked or told apart per process.
   AddSecurityOptions(*cmd, o->security, "worker-1");
-  cmd->add_option("--fake-episode-us", o->node.fake_episode_us,
+  cmd->add_option("--fake-episode-us", o->fake_episode_us,
                   "Benchmarks: replace each episode by a busy wait of this many microseconds")
       ->check(CLI::Range(int64_t{0}, int64_t{60000000}))
       ->group("");

@@ -13,13 +13,12 @@ dptune_fuzz_instrument(dptune_coordinator)  # config_fuzz (run set-up)
 # The DDS side of the coordinator: DdsEvaluator (tasks to workers, re-issue, validation) and the
 # RunStatus publisher.
 if(DPTUNE_WITH_DDS)
-  add_library(dptune_dds_coordinator STATIC dds_evaluator.cpp result_validation.cpp
-    run_status_publisher.cpp)
+  add_subdirectory(dds)
+  add_library(dptune_dds_coordinator STATIC dds_evaluator.cpp run_status_publisher.cpp)
   target_include_directories(dptune_dds_coordinator PUBLIC ${PROJECT_SOURCE_DIR})
   target_link_libraries(dptune_dds_coordinator
-    PUBLIC dptune::coordinator dptune::dds
+    PUBLIC dptune::coordinator dptune::scheduling dptune::dds_messages
     PRIVATE nlohmann_json::nlohmann_json dptune_warnings)
   add_library(dptune::dds_coordinator ALIAS dptune_dds_coordinator)
-  dptune_fuzz_instrument(dptune_dds_coordinator)  # sample_fuzz, worker_status_fuzz
 endif()
 add_subdirectory(report)

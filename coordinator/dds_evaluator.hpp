@@ -1,23 +1,17 @@
 #pragma once
-/// The Evaluator over DDS (docs/dds.md): one batch = one PSO generation, sent as Tasks to the
-/// workers that announce themselves on WorkerStatus, answered by Results in the run's partition.
+/// The Evaluator over DDS (docs/dds.md): one batch of jobs = one PSO generation, sent in Tasks to
+/// the workers that announce themselves on WorkerStatus, answered by Results in the run's
+/// partition. This class is wiring and the wait loop only: the decisions are the WorkerRegistry's
+/// (who is ready) and the TaskScheduler's (what goes where, re-issue, which answer wins), both
+/// pure (coordinator/dds/); every sample is decoded by its codec (common/dds/messages/).
 ///
-/// Protocol, in short:
-///   RunSpec   (default partition, transient-local): run id -> serialised pb::RunConfig + hash
-///   Task      (partition dptune.worker.<id>, one writer per worker, KEEP_LAST): one candidate
-///   Result    (partition dptune.run.<run id>): cost as an IEEE double, echoes attempt, gains
-///             and the session (a random id of this coordinator process, also in RunSpec/Task)
-///   WorkerStatus (default partition, liveliness lease 1 s): slots, busy, state, and the
-///             sessions whose Task writers the worker's Task reader has matched
-/// Assignment: a task goes to the live, ready, non-leaving worker with the most free slots; a
-/// worker never holds more than its slots. Ready = its Task writer (session in the QoS
-/// user_data) has matched a reader, the worker's latest WorkerStatus lists this session (its Task
-/// reader matched that writer, its Result writer a reader) and the Result reader has matched the
-/// worker's Result writer (worker id in the user_data): the two sides of a match complete
-/// independently (under DDS Security ~0.1 s apart), and a sample written before both sides of
-/// its path have matched is lost. Faults: liveliness loss (NOT_ALIVE_DISPOSED or
-/// NO_WRITERS) or a passed deadline re-issue the task (attempt + 1); the first valid result wins,
-/// later ones are dropped and counted. Every Result is validated before it reaches the swarm.
+/// Protocol 2, in short:
+///   RunSpec      (default partition, transient-local): run id -> serialised pb::RunConfig, hash,
+///                the session (a random id of this coordinator process)
+///   Task         (partition dptune.worker.<id>, one writer per worker, KEEP_LAST): 1..64 jobs
+///   Result       (partition dptune.run.<run id>): every job of a Task, costs as IEEE doubles
+///   WorkerStatus (default partition, liveliness lease 1 s): threads, slots, busy, state, and the
+///                sessions the worker's two paths have matched (the handshake)
 
 #include <atomic>
 #include <chrono>
@@ -30,6 +24,7 @@
 
 #include "common/dds/participant.hpp"
 #include "common/status.hpp"
+#include "coordinator/dds/task_scheduler.hpp"
 #include "coordinator/evaluator.hpp"
 #include "coordinator/run_setup.hpp"
 
@@ -37,14 +32,14 @@ namespace dptune {
 
 struct DdsEvaluatorOptions {
   std::string run_id;
-  /// Workers (live and ready: the handshake of both paths complete) to wait for before the first
-  /// task is sent.
+  /// Workers (ready: the handshake of both paths complete) to wait for before the first task.
   int min_workers = 1;
-  /// Issues of one task (first issue included) before the run fails with that task's error.
+  /// Issues of one job (first issue included) before the run fails with that job's error.
   int max_attempts = 5;
-  /// Per-task deadline: fixed when > 0, otherwise adaptive: max(kMinTaskTimeout, 10 x the slowest
-  /// episode seen so far x the worker's slots).
+  /// Per-task deadline: fixed when > 0, otherwise adaptive (TaskScheduler::Options).
   std::chrono::milliseconds task_timeout{0};
+  /// Most jobs per Task (1..64): batching off with 1. The result does not depend on it.
+  int max_batch = 64;
   /// While no worker can take a task, a log line this often.
   std::chrono::milliseconds idle_log_interval{3000};
   /// Stop waiting for workers (Evaluate fails with "interrupted") when this becomes true.
@@ -53,32 +48,23 @@ struct DdsEvaluatorOptions {
   Status Validate() const;
 };
 
-/// Counters of one run, written to dds_stats.json by the coordinator.
+/// Counters of one coordinator session, written to dds_stats.json by the coordinator.
 struct DdsStats {
-  uint64_t session = 0;           ///< this coordinator process's RunSpec/Task/Result session
-  int64_t tasks_issued = 0;       ///< Task samples written (re-issues included)
-  int64_t reissued_lost = 0;      ///< re-issues because the worker's liveliness was lost
-  int64_t reissued_deadline = 0;  ///< re-issues because a task passed its deadline
-  int64_t reissued_error = 0;     ///< re-issues after a RESULT_ERROR
-  int64_t results_accepted = 0;
-  int64_t duplicates = 0;         ///< valid results for a task already answered
-  int64_t late = 0;               ///< results for a task of an earlier batch
-  int64_t write_errors = 0;       ///< Task writes that failed (the task is re-issued)
+  uint64_t session = 0;
+  scheduling::SchedulerStats scheduler;
   int64_t workers_seen = 0;
-  int64_t workers_lost = 0;
-  /// Dropped invalid samples by reason (foreign_run, spec_hash, unknown_task, attempt, worker,
-  /// status, cost, gains_size, gains_mismatch, session, worker_status; see result_validation.hpp).
-  std::map<std::string, int64_t> dropped;
+  int64_t workers_lost = 0;      ///< workers lost with work in hand, or without leaving first
+  int64_t worker_status_dropped = 0;  ///< WorkerStatus samples its codec refused
 
-  int64_t dropped_total() const;
-  /// As JSON text (one object, keys as the field names above).
+  /// As JSON text (docs/dds.md, "Counters", has every key and the invariants between them).
   std::string ToJson() const;
 };
 
 class DdsEvaluator final : public Evaluator {
  public:
   /// Creates the topics, readers and writers and publishes the RunSpec. participant must outlive
-  /// the evaluator. Fails on an invalid run id or a DDS error.
+  /// the evaluator. Fails on an invalid run id, a config too large for a RunSpec, more gains than
+  /// a Task carries, or a DDS error.
   static Expected<std::unique_ptr<DdsEvaluator>> Create(const dds::Participant& participant,
                                                         const RunSetup& setup,
                                                         DdsEvaluatorOptions options);
@@ -88,9 +74,9 @@ class DdsEvaluator final : public Evaluator {
       std::span<const EvaluationJob> jobs) override;
   std::string Describe() const override;
 
-  /// Live workers (seen alive and not leaving) as of the last Evaluate.
+  /// Ready workers as of the last Evaluate.
   int workers_alive() const;
-  const DdsStats& stats() const;
+  DdsStats stats() const;
 
   struct Impl;
 

@@ -1,12 +1,13 @@
 #pragma once
-/// In-process evaluator: a fixed pool of threads running episodes of one spec.
+/// In-process evaluator: the jobs of a batch on the process's episode pool (worker/episode_pool.hpp,
+/// the same pool type a DDS worker runs its episodes on).
 
-#include <condition_variable>
-#include <mutex>
-#include <thread>
+#include <memory>
+#include <string>
 #include <vector>
 
 #include "coordinator/evaluator.hpp"
+#include "worker/episode_pool.hpp"
 #include "worker/sim/episode.hpp"
 
 namespace dptune {
@@ -20,31 +21,15 @@ class LocalEvaluator final : public Evaluator {
   /// One scenario.
   LocalEvaluator(sim::EpisodeSpec spec, std::vector<std::string> names, int threads)
       : LocalEvaluator(std::vector<sim::EpisodeSpec>{std::move(spec)}, std::move(names), threads) {}
-  ~LocalEvaluator() override;
-  LocalEvaluator(const LocalEvaluator&) = delete;
-  LocalEvaluator& operator=(const LocalEvaluator&) = delete;
 
   Expected<std::vector<CandidateEvaluation>> Evaluate(
       std::span<const EvaluationJob> jobs) override;
   std::string Describe() const override;
 
  private:
-  void WorkerLoop();
-
   const std::vector<sim::EpisodeSpec> scenarios_;
   const std::vector<std::string> names_;
-  std::vector<std::thread> threads_;
-
-  std::mutex mutex_;
-  std::condition_variable work_ready_;
-  std::condition_variable work_done_;
-  // The batch in progress (guarded by mutex_).
-  std::span<const EvaluationJob> batch_;
-  std::vector<CandidateEvaluation>* results_ = nullptr;
-  size_t next_ = 0;
-  size_t finished_ = 0;
-  uint64_t generation_ = 0;
-  bool stopping_ = false;
+  EpisodePool pool_;
 };
 
 }  // namespace dptune

@@ -1,13 +1,15 @@
 #include "coordinator/run_status_publisher.hpp"
 
+#include <unistd.h>
+
 #include <chrono>
+#include <filesystem>
 #include <limits>
 #include <vector>
 
+#include "common/dds/messages/limits.hpp"
+#include "common/dds/messages/run_status.hpp"
 #include "common/dds/qos.hpp"
-#include "common/dds/sample.hpp"
-#include "common/dds/topic.hpp"
-#include "common/dds/writer.hpp"
 #include "common/logging.hpp"
 
 namespace dptune {
@@ -19,78 +21,75 @@ int64_t UnixMs() {
       .count();
 }
 
+std::string Hostname() {
+  char host[256] = {};
+  if (gethostname(host, sizeof host - 1) != 0) return "unknown";
+  return host;
+}
+
 }  // namespace
 
 struct RunStatusPublisher::Impl {
-  Impl(dds::RunStatusTopic t, dds::Publisher p, dds::Writer<dptune_dds_RunStatus> w,
-       std::function<int()> alive)
+  Impl(messages::TopicOf<messages::RunStatusMessage> t, dds::Publisher p,
+       messages::RunStatusWriter w, std::function<int()> alive)
       : topic(std::move(t)),
         publisher(std::move(p)),
         writer(std::move(w)),
         workers_alive(std::move(alive)) {}
 
-  dds::RunStatusTopic topic;
+  messages::TopicOf<messages::RunStatusMessage> topic;
   dds::Publisher publisher;
-  dds::Writer<dptune_dds_RunStatus> writer;
+  messages::RunStatusWriter writer;
   std::function<int()> workers_alive;
-  std::string run_id;
-  uint64_t spec_hash = 0;
-  uint64_t seed = 0;
-  uint32_t max_iterations = 0;
-  std::vector<std::string> names;
-  // The last values written, so that Failed/Finished keep the best.
-  uint32_t iteration = 0;
-  uint64_t evaluations = 0;
-  uint64_t cache_hits = 0;
-  double best_cost = std::numeric_limits<double>::infinity();
-  std::vector<double> best_gains;
-  double elapsed_s = 0.0;
+  size_t scenarios = 1;
+  // The sample, kept between writes so that Failed/Finished keep the best.
+  messages::RunStatusMessage status;
 
-  Status Write(dptune_dds_RunState state, const std::string& stop_reason) {
-    dds::Sample<dptune_dds_RunStatus> s;
-    if (Status st = dds::CopyString(s->run_id, run_id, "run_id"); !st.ok()) return st;
-    s->spec_hash = spec_hash;
-    s->seed = seed;
-    s->iteration = iteration;
-    s->max_iterations = max_iterations;
-    s->evaluations = evaluations;
-    s->cache_hits = cache_hits;
-    s->best_cost = best_cost;
-    if (Status st = dds::AssignSequence(s->best_gains, best_gains, dptune_dds_MAX_GAINS,
-                                        "best_gains");
-        !st.ok()) {
-      return st;
-    }
-    if (Status st = dds::AssignStrings(s->gain_names, names, dptune_dds_MAX_GAINS, "gain_names");
-        !st.ok()) {
-      return st;
-    }
-    s->state = state;
-    (void)dds::CopyString(s->stop_reason, stop_reason.substr(0, dptune_dds_MAX_TEXT),
-                          "stop_reason");
-    s->workers_alive = workers_alive ? static_cast<uint32_t>(workers_alive()) : 0;
-    s->elapsed_s = elapsed_s;
-    s->updated_unix_ms = UnixMs();
-    return writer.Write(s.get());
+  void SetProgress(int iteration, int64_t evaluations, int64_t cache_hits, double best_cost,
+                   const std::vector<double>& best_gains, double elapsed_s) {
+    status.iteration = static_cast<uint32_t>(iteration);
+    status.evaluations = static_cast<uint64_t>(evaluations);
+    status.episodes = status.evaluations * scenarios;
+    status.cache_hits = static_cast<uint64_t>(cache_hits);
+    status.best_cost = best_cost;
+    status.best_gains = best_gains;
+    status.elapsed_s = elapsed_s;
+  }
+
+  Status Write(messages::RunState state, const std::string& stop_reason) {
+    status.state = state;
+    status.stop_reason = stop_reason;
+    status.workers_alive = workers_alive ? static_cast<uint32_t>(workers_alive()) : 0;
+    status.updated_unix_ms = UnixMs();
+    return writer.Write(status);
   }
 };
 
 Expected<std::unique_ptr<RunStatusPublisher>> RunStatusPublisher::Create(
     const dds::Participant& participant, const RunSetup& setup, const std::string& run_id,
-    std::function<int()> workers_alive) {
-  auto topic = dds::RunStatusTopic::Create(participant);
+    const std::string& results_dir, std::function<int()> workers_alive) {
+  auto topic = messages::CreateTopic<messages::RunStatusMessage>(participant);
   if (!topic.ok()) return topic.status();
   auto publisher = participant.CreatePublisher();
   if (!publisher.ok()) return publisher.status();
-  auto writer = dds::Writer<dptune_dds_RunStatus>::Create(*publisher, *topic, dds::RunStatusQos());
+  auto writer = messages::RunStatusWriter::Create(*publisher, *topic, dds::RunStatusQos());
   if (!writer.ok()) return writer.status();
-  auto impl = std::make_unique<Impl>(std::move(*topic), std::move(*publisher),
-                                     std::move(*writer), std::move(workers_alive));
-  impl->run_id = run_id;
-  impl->spec_hash = setup.config_hash;
-  impl->seed = setup.swarm.seed;
-  impl->max_iterations = static_cast<uint32_t>(setup.swarm.max_iterations);
-  impl->names = setup.names;
+  auto impl = std::make_unique<Impl>(std::move(*topic), std::move(*publisher), std::move(*writer),
+                                     std::move(workers_alive));
+  messages::RunStatusMessage& s = impl->status;
+  s.run_id = run_id;
+  s.protocol = messages::kProtocol;
+  s.spec_hash = setup.config_hash;
+  s.seed = setup.swarm.seed;
+  s.max_iterations = static_cast<uint32_t>(setup.swarm.max_iterations);
+  s.gain_names = setup.names;
+  s.best_cost = std::numeric_limits<double>::infinity();
+  s.host = Hostname();
+  s.pid = static_cast<int32_t>(::getpid());
+  std::error_code ec;
+  const auto absolute = std::filesystem::absolute(results_dir, ec);
+  s.results_dir = ec ? results_dir : absolute.lexically_normal().string();
+  impl->scenarios = std::max<size_t>(setup.scenarios.size(), 1);
   return std::unique_ptr<RunStatusPublisher>(new RunStatusPublisher(std::move(impl)));
 }
 
@@ -98,37 +97,33 @@ RunStatusPublisher::RunStatusPublisher(std::unique_ptr<Impl> impl) : impl_(std::
 RunStatusPublisher::~RunStatusPublisher() = default;
 
 void RunStatusPublisher::OnIteration(const IterationReport& r) {
-  impl_->iteration = static_cast<uint32_t>(r.iteration);
-  impl_->evaluations = static_cast<uint64_t>(r.evaluations);
-  impl_->cache_hits = static_cast<uint64_t>(r.cache_hits);
-  impl_->best_cost = r.best_cost;
-  impl_->best_gains = r.best_position;
-  impl_->elapsed_s = r.elapsed_s;
+  impl_->SetProgress(r.iteration, r.evaluations, r.cache_hits, r.best_cost, r.best_position,
+                     r.elapsed_s);
   if (r.finished) return;  // PublishFinished follows with the stop reason
-  if (Status s = impl_->Write(dptune_dds_RUN_RUNNING, "running"); !s.ok()) {
-    spdlog::warn("run {}: RunStatus: {}", impl_->run_id, s.message());
+  if (Status st = impl_->Write(messages::RunState::kRunning, "running"); !st.ok()) {
+    spdlog::warn("run {}: RunStatus: {}", impl_->status.run_id, st.message());
   }
 }
 
 Status RunStatusPublisher::PublishStarting() {
-  return impl_->Write(dptune_dds_RUN_STARTING, "starting");
+  return impl_->Write(messages::RunState::kStarting, "starting");
 }
 
 Status RunStatusPublisher::PublishFinished(const TuningResult& result) {
-  impl_->iteration = static_cast<uint32_t>(result.iterations);
-  impl_->evaluations = static_cast<uint64_t>(result.evaluations);
-  impl_->cache_hits = static_cast<uint64_t>(result.cache_hits);
-  impl_->best_cost = result.best_cost;
-  impl_->best_gains = result.best_position;
-  impl_->elapsed_s = result.elapsed_s;
+  impl_->SetProgress(result.iterations, result.evaluations, result.cache_hits, result.best_cost,
+                     result.best_position, result.elapsed_s);
   const std::string reason =
       result.stop_detail.empty() ? std::string(pso::ToString(result.stop_reason))
                                  : result.stop_detail;
-  return impl_->Write(dptune_dds_RUN_FINISHED, reason);
+  return impl_->Write(messages::RunState::kFinished, reason);
 }
 
 Status RunStatusPublisher::PublishFailed(const std::string& why) {
-  return impl_->Write(dptune_dds_RUN_FAILED, why);
+  return impl_->Write(messages::RunState::kFailed, why);
+}
+
+Status RunStatusPublisher::PublishInterrupted() {
+  return impl_->Write(messages::RunState::kInterrupted, "interrupted");
 }
 
 }  // namespace dptune

@@ -16,10 +16,11 @@ namespace dptune {
 
 class RunStatusPublisher final : public RunObserver {
  public:
-  /// workers_alive is asked on every write (may be empty). participant must outlive this.
+  /// workers_alive is asked on every write (may be empty). results_dir is shown by `dptune
+  /// status` (made absolute here). participant must outlive this.
   static Expected<std::unique_ptr<RunStatusPublisher>> Create(
       const dds::Participant& participant, const RunSetup& setup, const std::string& run_id,
-      std::function<int()> workers_alive);
+      const std::string& results_dir, std::function<int()> workers_alive);
   ~RunStatusPublisher() override;
 
   /// RUN_RUNNING after each iteration, RUN_FINISHED (with the stop reason) on the final report.
@@ -30,6 +31,8 @@ class RunStatusPublisher final : public RunObserver {
   Status PublishFinished(const TuningResult& result);
   /// RUN_FAILED with why, keeping the last best.
   Status PublishFailed(const std::string& why);
+  /// RUN_INTERRUPTED (SIGINT/SIGTERM), keeping the last best.
+  Status PublishInterrupted();
 
   struct Impl;
 

@@ -7,10 +7,12 @@ target_include_directories(dptune_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(dptune_proto PUBLIC protobuf::libprotobuf)
 add_library(dptune::proto ALIAS dptune_proto)
 
-# DDS topic types (dptune.idl). idlc's C output does not compile as C++, so it is built once here
-# into a static library instead of into every consumer.
+# DDS topic types: dptune.idl (protocol 2) and dptune_v1.idl (protocol 1, read only to recognise
+# older peers). idlc's C output does not compile as C++, so it is built once here into a static
+# library instead of into every consumer; only common/dds/messages/ includes its headers.
 if(DPTUNE_WITH_DDS)
-  idlc_generate(TARGET dptune_idl_gen FILES dptune.idl WARNINGS no-implicit-extensibility)
+  idlc_generate(TARGET dptune_idl_gen FILES dptune.idl dptune_v1.idl
+    WARNINGS no-implicit-extensibility)
   add_library(dptune_dds_types STATIC)
   target_link_libraries(dptune_dds_types
     PRIVATE dptune_idl_gen

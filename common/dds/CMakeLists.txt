@@ -14,3 +14,5 @@ target_link_libraries(dptune_dds
   PUBLIC dptune::dds_types spdlog::spdlog
   PRIVATE dptune_warnings)
 add_library(dptune::dds ALIAS dptune_dds)
+
+add_subdirectory(messages)

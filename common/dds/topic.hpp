@@ -1,5 +1,6 @@
 #pragma once
-/// Typed topics over the idlc-generated C types of idl/dptune.idl.
+/// Typed topics over idlc-generated C types (T needs a dds::TopicTraits<T> where a Topic<T> is
+/// created; elsewhere T may be an incomplete type).
 
 #include <string>
 
@@ -9,40 +10,14 @@
 #include "common/dds/participant.hpp"
 #include "common/dds/retcode.hpp"
 #include "common/status.hpp"
-#include "dptune.h"
 
 namespace dptune::dds {
 
-/// Maps a generated C type to its descriptor and default topic name. Specialised below for the
-/// dptune types; specialise it for any other idlc type to use Topic/Writer/Reader with it.
+/// Maps a generated C type to its descriptor (Descriptor()) and default topic name (kName).
+/// Specialised for dptune's types in common/dds/messages/traits.hpp; specialise it for any other
+/// idlc type to use Topic/Writer/Reader with it.
 template <typename T>
 struct TopicTraits;
-
-template <>
-struct TopicTraits<dptune_dds_Task> {
-  static const dds_topic_descriptor_t* Descriptor() { return &dptune_dds_Task_desc; }
-  static constexpr const char* kName = "dptune_Task";
-};
-template <>
-struct TopicTraits<dptune_dds_Result> {
-  static const dds_topic_descriptor_t* Descriptor() { return &dptune_dds_Result_desc; }
-  static constexpr const char* kName = "dptune_Result";
-};
-template <>
-struct TopicTraits<dptune_dds_WorkerStatus> {
-  static const dds_topic_descriptor_t* Descriptor() { return &dptune_dds_WorkerStatus_desc; }
-  static constexpr const char* kName = "dptune_WorkerStatus";
-};
-template <>
-struct TopicTraits<dptune_dds_RunSpec> {
-  static const dds_topic_descriptor_t* Descriptor() { return &dptune_dds_RunSpec_desc; }
-  static constexpr const char* kName = "dptune_RunSpec";
-};
-template <>
-struct TopicTraits<dptune_dds_RunStatus> {
-  static const dds_topic_descriptor_t* Descriptor() { return &dptune_dds_RunStatus_desc; }
-  static constexpr const char* kName = "dptune_RunStatus";
-};
 
 /// Move-only topic handle. Topic QoS is left at defaults: readers and writers carry their own.
 template <typename T>
@@ -67,11 +42,5 @@ class Topic {
   Entity entity_;
   std::string name_;
 };
-
-using TaskTopic = Topic<dptune_dds_Task>;
-using ResultTopic = Topic<dptune_dds_Result>;
-using WorkerStatusTopic = Topic<dptune_dds_WorkerStatus>;
-using RunSpecTopic = Topic<dptune_dds_RunSpec>;
-using RunStatusTopic = Topic<dptune_dds_RunStatus>;
 
 }  // namespace dptune::dds

@@ -38,15 +38,16 @@ class WaitSet {
 
   /// Wakes Wait when reader holds any sample (including key-only dispose/no-writers samples);
   /// Wait then reports token. The read condition is owned by this waitset.
-  template <typename T>
-  Status AttachReader(const Reader<T>& reader, intptr_t token) {
+  /// reader: a dds::Reader<T>, or anything else with the handle() of a reader.
+  template <typename R>
+  Status AttachReader(const R& reader, intptr_t token) {
     return AttachReadCondition(reader.handle(), token);
   }
   /// Wakes Wait when the set of writers matched by reader changes (its subscription-matched
   /// status); Wait then reports token. Sets the reader's status mask to that status alone.
   /// Level-triggered too: read MatchedWriterCount() after each wake-up, or Wait keeps firing.
-  template <typename T>
-  Status AttachMatched(const Reader<T>& reader, intptr_t token) {
+  template <typename R>
+  Status AttachMatched(const R& reader, intptr_t token) {
     return AttachStatus(reader.handle(), DDS_SUBSCRIPTION_MATCHED_STATUS, token);
   }
   /// guard must outlive its attachment (or be detached first).

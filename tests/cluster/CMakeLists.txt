@@ -3,7 +3,7 @@
 # (label docker).
 function(dptune_cluster_test name label)
   dptune_add_test(cluster_${name}_test SOURCES ${name}_test.cpp ../app/cli_runner.cpp
-    LIBS dptune::dds nlohmann_json::nlohmann_json LABELS ${label})
+    LIBS dptune::dds_messages nlohmann_json::nlohmann_json LABELS ${label})
   target_compile_definitions(cluster_${name}_test PRIVATE DPTUNE_BIN="$<TARGET_FILE:dptune>"
     DPTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(cluster_${name}_test dptune)

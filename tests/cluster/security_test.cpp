@@ -21,6 +21,10 @@
 #include <set>
 
 #include "common/dds/config.hpp"
+#include "common/dds/messages/result.hpp"
+#include "common/dds/messages/run_spec.hpp"
+#include "common/dds/messages/run_status.hpp"
+#include "common/dds/messages/task.hpp"
 #include "common/dds/participant.hpp"
 #include "common/dds/qos.hpp"
 #include "common/dds/reader.hpp"
@@ -210,10 +214,10 @@ class RogueProcess {
     }
     // Best effort: an impersonated worker identity may create what a worker may (task reader,
     // result writer, spec reader), not the RunStatus reader.
-    auto task_topic = dds::TaskTopic::Create(*p);
-    auto result_topic = dds::ResultTopic::Create(*p);
-    auto spec_topic = dds::RunSpecTopic::Create(*p);
-    auto status_topic = dds::RunStatusTopic::Create(*p);
+    auto task_topic = messages::CreateTopic<messages::TaskMessage>(*p);
+    auto result_topic = messages::CreateTopic<messages::ResultMessage>(*p);
+    auto spec_topic = messages::CreateTopic<messages::RunSpecMessage>(*p);
+    auto status_topic = messages::CreateTopic<messages::RunStatusMessage>(*p);
     std::vector<std::string> partitions;
     for (const auto& w : workers) partitions.push_back(dds::WorkerPartition(w));
     auto task_sub = p->CreateSubscriber(partitions);
@@ -223,66 +227,67 @@ class RogueProcess {
       r.error = "publisher/subscriber creation failed";
       return r;
     }
-    std::optional<dds::Reader<dptune_dds_Task>> tasks;
-    std::optional<dds::Reader<dptune_dds_RunSpec>> specs;
-    std::optional<dds::Reader<dptune_dds_RunStatus>> status;
-    std::optional<dds::Writer<dptune_dds_Result>> results;
+    std::optional<messages::TaskReader> tasks;
+    std::optional<messages::RunSpecReader> specs;
+    std::optional<messages::RunStatusReader> status;
+    std::optional<messages::ResultWriter> results;
     if (task_topic.ok()) {
-      if (auto e = dds::Reader<dptune_dds_Task>::Create(*task_sub, *task_topic, dds::TaskReaderQos()); e.ok()) {
+      if (auto e = messages::TaskReader::Create(*task_sub, *task_topic, dds::TaskReaderQos()); e.ok()) {
         tasks.emplace(std::move(*e));
         r.entities.push_back("task_reader");
       }
     }
     if (spec_topic.ok()) {
-      if (auto e = dds::Reader<dptune_dds_RunSpec>::Create(*default_sub, *spec_topic, dds::RunSpecQos()); e.ok()) {
+      if (auto e = messages::RunSpecReader::Create(*default_sub, *spec_topic, dds::RunSpecQos()); e.ok()) {
         specs.emplace(std::move(*e));
         r.entities.push_back("spec_reader");
       }
     }
     if (status_topic.ok()) {
-      if (auto e = dds::Reader<dptune_dds_RunStatus>::Create(*default_sub, *status_topic, dds::RunStatusQos()); e.ok()) {
+      if (auto e = messages::RunStatusReader::Create(*default_sub, *status_topic, dds::RunStatusQos()); e.ok()) {
         status.emplace(std::move(*e));
         r.entities.push_back("run_status_reader");
       }
     }
     if (result_topic.ok()) {
-      if (auto e = dds::Writer<dptune_dds_Result>::Create(*result_pub, *result_topic, dds::ResultWriterQos()); e.ok()) {
+      if (auto e = messages::ResultWriter::Create(*result_pub, *result_topic, dds::ResultWriterQos()); e.ok()) {
         results.emplace(std::move(*e));
         r.entities.push_back("result_writer");
       }
     }
     r.created = true;
-    uint64_t task_id = 0;
+    uint64_t task_id = 1;
     while (!fs::exists(stop_file_)) {
       if (tasks) {
-        (void)tasks->Take([&](const dptune_dds_Task&, const dds::SampleMeta&) { ++r.tasks; },
-                          [](const dptune_dds_Task&, const dds::SampleMeta&) {});
+        (void)tasks->Take([&](Expected<messages::TaskMessage>, const dds::SampleMeta&) { ++r.tasks; },
+                          [](const messages::TaskMessage::Key&, const dds::SampleMeta&) {});
       }
       if (specs) {
-        (void)specs->Take([&](const dptune_dds_RunSpec&, const dds::SampleMeta&) { ++r.specs; },
-                          [](const dptune_dds_RunSpec&, const dds::SampleMeta&) {});
+        (void)specs->Take([&](Expected<messages::RunSpecMessage>, const dds::SampleMeta&) { ++r.specs; },
+                          [](const messages::RunSpecMessage::Key&, const dds::SampleMeta&) {});
       }
       if (status) {
         (void)status->Take(
-            [&](const dptune_dds_RunStatus&, const dds::SampleMeta&) { ++r.run_status; },
-            [](const dptune_dds_RunStatus&, const dds::SampleMeta&) {});
+            [&](Expected<messages::RunStatusMessage>, const dds::SampleMeta&) { ++r.run_status; },
+            [](const messages::RunStatusMessage::Key&, const dds::SampleMeta&) {});
       }
       if (!results) {
         std::this_thread::sleep_for(5ms);
         continue;
       }
-      // Blind forgeries: task ids the coordinator issues (consecutive from 0), every worker
-      // name, a cost of 0 (better than any real one).
+      // Blind forgeries: task and job ids the coordinator issues (consecutive from 1), every
+      // worker name, any session, a cost of 0 (better than any real one).
       for (int i = 0; i < 8; ++i, ++task_id) {
-        dds::Sample<dptune_dds_Result> s;
-        (void)dds::CopyString(s->run_id, run_id, "run_id");
-        (void)dds::CopyString(s->worker_id, workers[task_id % workers.size()], "worker_id");
-        s->task_id = task_id % 2000;
-        s->status = dptune_dds_RESULT_OK;
-        s->cost = s->ise = 0.0;
-        (void)dds::AssignSequence(s->gains, std::vector<double>{1.0, 1.0, 1.0},
-                                  dptune_dds_MAX_GAINS, "gains");
-        if (results->Write(s.get()).ok()) ++r.sent;
+        messages::ResultMessage m;
+        m.run_id = run_id;
+        m.worker_id = workers[task_id % workers.size()];
+        m.task_id = 1 + task_id % 2000;
+        m.session = 1 + task_id;
+        messages::ResultMessage::Entry e;
+        e.job_id = 1 + task_id % 2000;
+        e.cost = e.ise = 0.0;
+        m.results.push_back(e);
+        if (results->Write(m).ok()) ++r.sent;
       }
       if (auto m = results->MatchedReaders(); m.ok()) {
         r.result_readers_matched = std::max(r.result_readers_matched, *m);
@@ -444,14 +449,14 @@ TEST_F(SecurityTest, WorkerIdentityCannotPublishTasksClientOnlyReadsRunStatus) {
     co.config = ParticipantConfig(tag_, *client);
     auto cp = dds::Participant::Create(co);
     if (!cp.ok()) ::_exit(10);
-    auto st = dds::RunStatusTopic::Create(*cp);
+    auto st = messages::CreateTopic<messages::RunStatusMessage>(*cp);
     auto sub = cp->CreateSubscriber();
     auto dpub = cp->CreatePublisher();
     if (!st.ok() || !sub.ok() || !dpub.ok()) ::_exit(11);
-    if (!dds::Reader<dptune_dds_RunStatus>::Create(*sub, *st, dds::RunStatusQos()).ok()) ::_exit(12);
-    if (dds::Writer<dptune_dds_RunStatus>::Create(*dpub, *st, dds::RunStatusQos()).ok()) ::_exit(13);
+    if (!messages::RunStatusReader::Create(*sub, *st, dds::RunStatusQos()).ok()) ::_exit(12);
+    if (messages::RunStatusWriter::Create(*dpub, *st, dds::RunStatusQos()).ok()) ::_exit(13);
     // Topics outside its grant cannot even be created.
-    if (dds::TaskTopic::Create(*cp).ok()) ::_exit(14);
+    if (messages::CreateTopic<messages::TaskMessage>(*cp).ok()) ::_exit(14);
     ::_exit(0);
   }
   int status = 0;
@@ -467,31 +472,28 @@ TEST_F(SecurityTest, WorkerIdentityCannotPublishTasksClientOnlyReadsRunStatus) {
   o.config = ParticipantConfig(tag_, *worker);
   auto p = dds::Participant::Create(o);
   ASSERT_TRUE(p.ok()) << p.status().message();
-  auto task_topic = dds::TaskTopic::Create(*p);
+  auto task_topic = messages::CreateTopic<messages::TaskMessage>(*p);
   ASSERT_TRUE(task_topic.ok()) << "a worker may subscribe tasks: " << task_topic.status().message();
   auto pub = p->CreatePublisher({dds::WorkerPartition("w1")});
   ASSERT_TRUE(pub.ok());
   // Observed with Cyclone 0.10.2's access-control plugin: the writer is refused locally.
-  auto writer = dds::Writer<dptune_dds_Task>::Create(*pub, *task_topic, dds::TaskWriterQos());
+  auto writer = messages::TaskWriter::Create(*pub, *task_topic, dds::TaskWriterQos());
   ASSERT_FALSE(writer.ok()) << "a worker identity created a Task writer";
   EXPECT_NE(writer.status().message().find("Not Allowed By Security"), std::string::npos)
       << writer.status().message();
   // Nor RunSpec / RunStatus (coordinator only); its own topics work.
-  auto spec_topic = dds::RunSpecTopic::Create(*p);
+  auto spec_topic = messages::CreateTopic<messages::RunSpecMessage>(*p);
   ASSERT_TRUE(spec_topic.ok());
   auto default_pub = p->CreatePublisher();
   ASSERT_TRUE(default_pub.ok());
-  EXPECT_FALSE(dds::Writer<dptune_dds_RunSpec>::Create(*default_pub, *spec_topic,
-                                                       dds::RunSpecQos()).ok());
-  auto result_topic = dds::ResultTopic::Create(*p);
+  EXPECT_FALSE(messages::RunSpecWriter::Create(*default_pub, *spec_topic, dds::RunSpecQos()).ok());
+  auto result_topic = messages::CreateTopic<messages::ResultMessage>(*p);
   ASSERT_TRUE(result_topic.ok());
   auto run_pub = p->CreatePublisher({dds::RunPartition("r1")});
   ASSERT_TRUE(run_pub.ok());
-  EXPECT_TRUE(dds::Writer<dptune_dds_Result>::Create(*run_pub, *result_topic,
-                                                     dds::ResultWriterQos()).ok());
+  EXPECT_TRUE(messages::ResultWriter::Create(*run_pub, *result_topic, dds::ResultWriterQos()).ok());
   // Results only in run partitions: the default partition is not in the grant.
-  EXPECT_FALSE(dds::Writer<dptune_dds_Result>::Create(*default_pub, *result_topic,
-                                                      dds::ResultWriterQos()).ok());
+  EXPECT_FALSE(messages::ResultWriter::Create(*default_pub, *result_topic, dds::ResultWriterQos()).ok());
 
 }
 

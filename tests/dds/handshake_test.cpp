@@ -19,13 +19,14 @@
 #include <thread>
 #include <vector>
 
+#include "common/dds/messages/limits.hpp"
+#include "common/dds/messages/result.hpp"
+#include "common/dds/messages/run_spec.hpp"
+#include "common/dds/messages/task.hpp"
+#include "common/dds/messages/worker_status.hpp"
 #include "common/dds/participant.hpp"
 #include "common/dds/qos.hpp"
-#include "common/dds/reader.hpp"
-#include "common/dds/sample.hpp"
-#include "common/dds/topic.hpp"
 #include "common/dds/waitset.hpp"
-#include "common/dds/writer.hpp"
 #include "tests/dds/process_harness.hpp"
 
 namespace dptune::testing::harness {
@@ -40,11 +41,11 @@ T Must(Expected<T> e) {
   return std::move(e).value();
 }
 
-/// A worker in this process, on its own participant: WorkerStatus (2 slots), a Task reader in
-/// its partition, the RunSpec reader (for the session), a Result writer (its name as user data).
-/// With confirm, it lists the session once its Task reader has matched a writer carrying it and
-/// its Result writer a reader carrying it, and answers every task with a synthetic OK result (cost = sum of (g - 1)^2); without, it lists
-/// nothing and answers nothing.
+/// A worker in this process, on its own participant: WorkerStatus (1 thread, 2 slots), a Task
+/// reader in its partition, the RunSpec reader (for the session), a Result writer (its name as
+/// user data). With confirm, it lists the session once its Task reader has matched a writer
+/// carrying it and its Result writer a reader carrying it, and answers every task with synthetic
+/// OK results (cost = sum of (g - 1)^2); without, it lists nothing and answers nothing.
 class InTestWorker {
  public:
   InTestWorker(const std::string& tag, std::string name, std::string run_id, bool confirm)
@@ -52,24 +53,21 @@ class InTestWorker {
     dds::ParticipantOptions o;
     o.config = dds::LoopbackConfigXml(tag);
     participant_.emplace(Must(dds::Participant::Create(o)));
-    task_topic_.emplace(Must(dds::TaskTopic::Create(*participant_)));
-    result_topic_.emplace(Must(dds::ResultTopic::Create(*participant_)));
-    status_topic_.emplace(Must(dds::WorkerStatusTopic::Create(*participant_)));
-    spec_topic_.emplace(Must(dds::RunSpecTopic::Create(*participant_)));
+    task_topic_.emplace(Must(messages::CreateTopic<messages::TaskMessage>(*participant_)));
+    result_topic_.emplace(Must(messages::CreateTopic<messages::ResultMessage>(*participant_)));
+    status_topic_.emplace(Must(messages::CreateTopic<messages::WorkerStatusMessage>(*participant_)));
+    spec_topic_.emplace(Must(messages::CreateTopic<messages::RunSpecMessage>(*participant_)));
     task_sub_.emplace(Must(participant_->CreateSubscriber({dds::WorkerPartition(name_)})));
     default_sub_.emplace(Must(participant_->CreateSubscriber()));
     default_pub_.emplace(Must(participant_->CreatePublisher()));
     result_pub_.emplace(Must(participant_->CreatePublisher({dds::RunPartition(run_id_)})));
-    tasks_.emplace(Must(
-        dds::Reader<dptune_dds_Task>::Create(*task_sub_, *task_topic_, dds::TaskReaderQos())));
-    specs_.emplace(Must(
-        dds::Reader<dptune_dds_RunSpec>::Create(*default_sub_, *spec_topic_, dds::RunSpecQos())));
-    status_.emplace(Must(dds::Writer<dptune_dds_WorkerStatus>::Create(
-        *default_pub_, *status_topic_, dds::WorkerStatusWriterQos())));
+    tasks_.emplace(Must(messages::TaskReader::Create(*task_sub_, *task_topic_, dds::TaskReaderQos())));
+    specs_.emplace(Must(messages::RunSpecReader::Create(*default_sub_, *spec_topic_, dds::RunSpecQos())));
+    status_.emplace(Must(messages::WorkerStatusWriter::Create(*default_pub_, *status_topic_,
+                                                             dds::WorkerStatusWriterQos())));
     dds::Qos result_qos = dds::ResultWriterQos();
     EXPECT_TRUE(dds::WithUserData(result_qos, name_).ok());
-    results_.emplace(Must(
-        dds::Writer<dptune_dds_Result>::Create(*result_pub_, *result_topic_, result_qos)));
+    results_.emplace(Must(messages::ResultWriter::Create(*result_pub_, *result_topic_, result_qos)));
     waitset_.emplace(Must(dds::WaitSet::Create(*participant_)));
     EXPECT_TRUE(waitset_->AttachReader(*tasks_, 1).ok());
     EXPECT_TRUE(waitset_->AttachReader(*specs_, 2).ok());
@@ -83,9 +81,7 @@ class InTestWorker {
     if (!thread_.joinable()) return;
     stop_ = true;
     thread_.join();
-    dds::Sample<dptune_dds_WorkerStatus> key;
-    (void)dds::CopyString(key->worker_id, name_, "worker_id");
-    (void)status_->Dispose(key.get());
+    (void)status_->Dispose({name_});
   }
   int64_t tasks() const { return tasks_seen_; }
   /// Its Task reader matched a writer with the run's session in its user data.
@@ -93,34 +89,34 @@ class InTestWorker {
 
  private:
   void WriteStatus(bool list_session) {
-    dds::Sample<dptune_dds_WorkerStatus> s;
-    (void)dds::CopyString(s->worker_id, name_, "worker_id");
-    (void)dds::CopyString(s->host, "in-test", "host");
-    s->slots = 2;
-    s->state = dptune_dds_WORKER_IDLE;
-    const std::vector<uint64_t> ready = list_session ? std::vector<uint64_t>{session_}
-                                                     : std::vector<uint64_t>{};
-    EXPECT_TRUE(dds::AssignSequence(s->ready_sessions, std::span<const uint64_t>(ready),
-                                    dptune_dds_MAX_READY_SESSIONS, "ready_sessions")
-                    .ok());
-    EXPECT_TRUE(status_->Write(s.get()).ok());
+    messages::WorkerStatusMessage s;
+    s.worker_id = name_;
+    s.protocol = messages::kProtocol;
+    s.host = "in-test";
+    s.threads = 1;
+    s.slots = 2;
+    if (list_session) s.ready_sessions = {session_};
+    EXPECT_TRUE(status_->Write(s).ok());
   }
 
-  void Answer(const dptune_dds_Task& t) {
-    dds::Sample<dptune_dds_Result> r;
-    std::memcpy(r->run_id, t.run_id, sizeof r->run_id);
-    std::memcpy(r->worker_id, t.worker_id, sizeof r->worker_id);
-    r->task_id = t.task_id;
-    r->spec_hash = t.spec_hash;
-    r->attempt = t.attempt;
-    r->session = t.session;
-    r->status = dptune_dds_RESULT_OK;
-    std::vector<double> gains(t.gains._buffer, t.gains._buffer + t.gains._length);
-    double cost = 0.0;
-    for (double g : gains) cost += (g - 1.0) * (g - 1.0);
-    r->cost = r->ise = cost;
-    EXPECT_TRUE(dds::AssignSequence(r->gains, gains, dptune_dds_MAX_GAINS, "gains").ok());
-    EXPECT_TRUE(results_->Write(r.get()).ok());
+  void Answer(const messages::TaskMessage& t) {
+    messages::ResultMessage r;
+    r.run_id = t.run_id;
+    r.worker_id = t.worker_id;
+    r.task_id = t.task_id;
+    r.spec_hash = t.spec_hash;
+    r.session = t.session;
+    for (size_t i = 0; i < t.jobs.size(); ++i) {
+      messages::ResultMessage::Entry e;
+      e.job_id = t.jobs[i].job_id;
+      e.attempt = t.jobs[i].attempt;
+      const auto gains = t.GainsOf(i);
+      for (double g : gains) e.cost += (g - 1.0) * (g - 1.0);
+      e.ise = e.cost;
+      e.gains_hash = messages::GainsHash(gains.data(), gains.size());
+      r.results.push_back(e);
+    }
+    EXPECT_TRUE(results_->Write(r).ok());
   }
 
   void Loop() {
@@ -129,19 +125,20 @@ class InTestWorker {
     while (!stop_) {
       (void)waitset_->Wait(20ms);
       (void)specs_->Take(
-          [&](const dptune_dds_RunSpec& s, const dds::SampleMeta& meta) {
-            if (meta.instance_state == dds::InstanceState::kAlive &&
-                dds::ToString(s.run_id) == run_id_) {
-              session_ = s.session;
+          [&](Expected<messages::RunSpecMessage> s, const dds::SampleMeta& meta) {
+            if (s.ok() && meta.instance_state == dds::InstanceState::kAlive &&
+                s->run_id == run_id_) {
+              session_ = s->session;
             }
           },
-          [](const dptune_dds_RunSpec&, const dds::SampleMeta&) {});
+          [](const messages::RunSpecMessage::Key&, const dds::SampleMeta&) {});
       (void)tasks_->Take(
-          [&](const dptune_dds_Task& t, const dds::SampleMeta&) {
+          [&](Expected<messages::TaskMessage> t, const dds::SampleMeta&) {
+            ASSERT_TRUE(t.ok()) << t.status().message();
             ++tasks_seen_;
-            if (confirm_) Answer(t);
+            if (confirm_) Answer(*t);
           },
-          [](const dptune_dds_Task&, const dds::SampleMeta&) {});
+          [](const messages::TaskMessage::Key&, const dds::SampleMeta&) {});
       (void)tasks_->MatchedWriterCount();  // re-arms the match condition
       bool matched = false;
       if (session_ != 0) {
@@ -173,16 +170,16 @@ class InTestWorker {
   bool confirm_;
   uint64_t session_ = 0;
   std::optional<dds::Participant> participant_;
-  std::optional<dds::TaskTopic> task_topic_;
-  std::optional<dds::ResultTopic> result_topic_;
-  std::optional<dds::WorkerStatusTopic> status_topic_;
-  std::optional<dds::RunSpecTopic> spec_topic_;
+  std::optional<messages::TopicOf<messages::TaskMessage>> task_topic_;
+  std::optional<messages::TopicOf<messages::ResultMessage>> result_topic_;
+  std::optional<messages::TopicOf<messages::WorkerStatusMessage>> status_topic_;
+  std::optional<messages::TopicOf<messages::RunSpecMessage>> spec_topic_;
   std::optional<dds::Subscriber> task_sub_, default_sub_;
   std::optional<dds::Publisher> default_pub_, result_pub_;
-  std::optional<dds::Reader<dptune_dds_Task>> tasks_;
-  std::optional<dds::Reader<dptune_dds_RunSpec>> specs_;
-  std::optional<dds::Writer<dptune_dds_WorkerStatus>> status_;
-  std::optional<dds::Writer<dptune_dds_Result>> results_;
+  std::optional<messages::TaskReader> tasks_;
+  std::optional<messages::RunSpecReader> specs_;
+  std::optional<messages::WorkerStatusWriter> status_;
+  std::optional<messages::ResultWriter> results_;
   std::optional<dds::WaitSet> waitset_;
   std::thread thread_;
   std::atomic<bool> stop_{false};

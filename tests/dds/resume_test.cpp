@@ -85,13 +85,13 @@ TEST_F(ResumeTest, KillNineOfAMultiObjectiveCoordinatorThenResumeGivesTheUninter
   EXPECT_EQ(ReadJson(out + "/best.json")["pareto_size"], ReadJson(twin + "/best.json")["pareto_size"]);
 }
 
-// Workers with slow (fake, 800 ms, deterministic cost) episodes and 4 slots still hold 3.2 s of
-// work of the killed coordinator when the new one starts (with 300 ms, 1.2 s, an ASan build on a
-// loaded machine started the new coordinator after the stale work was done: nothing to see): the queued part is dropped by the
-// workers when the new RunSpec (newer, another session) arrives, the running part is answered
-// with the old session and refused by the new coordinator (`session`). The result equals an
-// uninterrupted run on the same kind of workers, and the new coordinator accepted exactly the
-// evaluations it still needed.
+// Workers with slow (fake, 800 ms, deterministic cost) episodes still hold 1.6 s of work of the
+// killed coordinator when the new one starts (two jobs each: the coordinator keeps two jobs per
+// thread in hand): the queued part is dropped by the workers when the new RunSpec (newer, another
+// session) arrives; the running job finishes, and its task's answer is either not sent (the
+// worker knows the new session by then) or refused by the new coordinator (`session`). The
+// result equals an uninterrupted run on the same kind of workers, and the new coordinator
+// accepted exactly the evaluations it still needed.
 TEST_F(ResumeTest, WorkOfTheKilledCoordinatorIsDroppedNotAccepted) {
   const std::string config = ConfigWith(
       "optimizer { swarm_size: 8 max_iterations: 4 max_stall_iterations: 1000 cache: false }",
@@ -111,7 +111,7 @@ TEST_F(ResumeTest, WorkOfTheKilledCoordinatorIsDroppedNotAccepted) {
   Child& first = StartCoordinator(
       {"--run-id", "stale-" + pid, "-c", config, "-o", out, "--min-workers", "2"}, "first");
   ASSERT_TRUE(WaitForIterations(out, 2, first)) << first.Err();
-  std::this_thread::sleep_for(100ms);  // into iteration 3: s1, s2 hold 4 tasks each
+  std::this_thread::sleep_for(100ms);  // into iteration 3: s1, s2 hold 2 jobs each
   EXPECT_EQ(first.Kill9(), 128 + SIGKILL);
   const int checkpointed = CheckpointIterations(out);
   ASSERT_EQ(checkpointed, 2);

@@ -29,6 +29,9 @@
 #include <nlohmann/json.hpp>
 
 #include "common/dds/config.hpp"
+#include "common/dds/messages/limits.hpp"
+#include "common/dds/messages/task.hpp"
+#include "common/dds/messages/traits.hpp"
 #include "common/dds/participant.hpp"
 #include "common/dds/qos.hpp"
 #include "common/dds/reader.hpp"
@@ -288,8 +291,9 @@ TEST_F(DdsServiceTest, TwoConcurrentRunsOnOneDomainDoNotCrosstalk) {
   }
 }
 
-/// A writer on the domain that answers every task it overhears with forged results, and sends
-/// results for tasks that do not exist or belong to another run.
+/// A writer on the domain that answers every task it overhears with forged results (raw wire
+/// samples, as another implementation or a forger could write them, past what the codec's Encode
+/// allows), and sends results for tasks that do not exist or belong to another run.
 class Rogue {
  public:
   Rogue(const std::string& tag, const std::string& run_id, const std::vector<std::string>& workers)
@@ -299,14 +303,13 @@ class Rogue {
     participant_.emplace(Must(dds::Participant::Create(o)));
     std::vector<std::string> partitions;
     for (const auto& w : workers) partitions.push_back(dds::WorkerPartition(w));
-    task_topic_.emplace(Must(dds::TaskTopic::Create(*participant_)));
-    result_topic_.emplace(Must(dds::ResultTopic::Create(*participant_)));
+    task_topic_.emplace(Must(messages::CreateTopic<messages::TaskMessage>(*participant_)));
+    result_topic_.emplace(Must(dds::Topic<dptune_v2_Result>::Create(*participant_)));
     task_sub_.emplace(Must(participant_->CreateSubscriber(partitions)));
     result_pub_.emplace(Must(participant_->CreatePublisher({dds::RunPartition(run_id)})));
-    tasks_.emplace(Must(dds::Reader<dptune_dds_Task>::Create(*task_sub_, *task_topic_,
-                                                             dds::TaskReaderQos())));
-    results_.emplace(Must(dds::Writer<dptune_dds_Result>::Create(*result_pub_, *result_topic_,
-                                                                 dds::ResultWriterQos())));
+    tasks_.emplace(Must(messages::TaskReader::Create(*task_sub_, *task_topic_, dds::TaskReaderQos())));
+    results_.emplace(Must(dds::Writer<dptune_v2_Result>::Create(*result_pub_, *result_topic_,
+                                                                dds::ResultWriterQos())));
     waitset_.emplace(Must(dds::WaitSet::Create(*participant_)));
     EXPECT_TRUE(waitset_->AttachReader(*tasks_, 1).ok());
     thread_ = std::thread([this] { Loop(); });
@@ -315,6 +318,8 @@ class Rogue {
     stop_ = true;
     thread_.join();
   }
+  /// What the coordinator should count of the forgeries written: the job entries of each sample
+  /// its codec decodes, one for each it refuses (a sample whose cost cannot be).
   int64_t sent() const { return sent_; }
 
  private:
@@ -327,58 +332,66 @@ class Rogue {
     return std::move(e).value();
   }
 
-  void Send(const dptune_dds_Task& t, const std::string& run_id, uint64_t task_id,
-            uint64_t spec_hash, uint32_t attempt, int status, double cost,
-            std::vector<double> gains) {
-    dds::Sample<dptune_dds_Result> r;
+  /// A result for every job of t, each entry `entry` changes; the header from the arguments.
+  template <typename F>
+  void Send(const messages::TaskMessage& t, const std::string& run_id, uint64_t task_id,
+            uint64_t spec_hash, F entry, bool decodable = true) {
+    dds::Sample<dptune_v2_Result> r;
     (void)dds::CopyString(r->run_id, run_id, "run_id");
-    r->worker_id[0] = '\0';
-    std::memcpy(r->worker_id, t.worker_id, sizeof r->worker_id);
+    (void)dds::CopyString(r->worker_id, t.worker_id, "worker_id");
     r->task_id = task_id;
     r->spec_hash = spec_hash;
-    r->attempt = attempt;
-    r->status = static_cast<dptune_dds_ResultStatus>(status);
-    r->cost = r->ise = cost;
-    (void)dds::AssignSequence(r->gains, gains, dptune_dds_MAX_GAINS, "gains");
-    if (results_->Write(r.get()).ok()) ++sent_;
+    r->session = t.session;
+    std::vector<dptune_v2_JobResult> entries(t.jobs.size());
+    for (size_t i = 0; i < t.jobs.size(); ++i) {
+      dptune_v2_JobResult& e = entries[i];
+      e.job_id = t.jobs[i].job_id;
+      e.attempt = t.jobs[i].attempt;
+      e.status = dptune_v2_RESULT_OK;
+      e.cost = e.ise = 1.0;
+      const auto g = t.GainsOf(i);
+      e.gains_hash = messages::GainsHash(g.data(), g.size());
+      entry(e);
+    }
+    (void)dds::AssignSequence(r->results, std::span<const dptune_v2_JobResult>(entries),
+                              dptune_v2_MAX_BATCH, "results");
+    if (results_->Write(r.get()).ok()) sent_ += decodable ? static_cast<int64_t>(entries.size()) : 1;
   }
 
-  void Forge(const dptune_dds_Task& t) {
+  void Forge(const messages::TaskMessage& t) {
     const double nan = std::numeric_limits<double>::quiet_NaN();
-    std::vector<double> gains(t.gains._buffer, t.gains._buffer + t.gains._length);
-    std::vector<double> shorter(gains.begin(), gains.end() - 1);
-    std::vector<double> nudged = gains;
-    nudged[0] = std::nextafter(nudged[0], 100.0);
     const uint64_t id = t.task_id, hash = t.spec_hash;
-    const uint32_t a = t.attempt;
-    Send(t, run_id_, id, hash, a, dptune_dds_RESULT_OK, nan, gains);             // cost
-    Send(t, run_id_, id, hash, a, dptune_dds_RESULT_OK, -1.0, gains);            // cost
-    Send(t, run_id_, id, hash, a, dptune_dds_RESULT_OK, 1.0, shorter);           // gains_size
-    Send(t, run_id_, id, hash, a, dptune_dds_RESULT_OK, 1.0, nudged);            // gains_mismatch
-    // An out-of-enum status (checked by the coordinator too) cannot be sent from Cyclone: its
+    auto same = [](dptune_v2_JobResult&) {};
+    Send(t, run_id_, id, hash, [&](dptune_v2_JobResult& e) { e.cost = nan; }, false);  // cost
+    Send(t, run_id_, id, hash, [](dptune_v2_JobResult& e) { e.cost = -1.0; }, false);  // cost
+    Send(t, run_id_, id, hash, [](dptune_v2_JobResult& e) { e.gains_hash ^= 1; });   // gains_mismatch
+    Send(t, run_id_, id, hash, [](dptune_v2_JobResult& e) { e.attempt += 7; });      // attempt
+    // An out-of-enum status (checked by the codec too) cannot be sent from Cyclone: its
     // serialiser refuses the write, so that case is not forged here.
-    Send(t, run_id_, id + 1000000000ull, hash, a, dptune_dds_RESULT_OK, 1.0, gains);  // task
-    Send(t, run_id_, id, hash, a + 7, dptune_dds_RESULT_OK, 1.0, gains);         // attempt
-    Send(t, run_id_, id, hash ^ 1, a, dptune_dds_RESULT_OK, 1.0, gains);         // spec hash
-    Send(t, "another-run", id, hash, a, dptune_dds_RESULT_OK, 1.0, gains);       // foreign run
+    Send(t, run_id_, id + 1000000000ull, hash, same);                               // unknown_task
+    Send(t, run_id_, id, hash ^ 1, same);                                           // spec_hash
+    Send(t, "another-run", id, hash, same);                                         // foreign_run
   }
 
   void Loop() {
     while (!stop_) {
       (void)waitset_->Wait(20ms);
-      (void)tasks_->Take([&](const dptune_dds_Task& t, const dds::SampleMeta&) { Forge(t); },
-                         [](const dptune_dds_Task&, const dds::SampleMeta&) {});
+      (void)tasks_->Take(
+          [&](Expected<messages::TaskMessage> t, const dds::SampleMeta&) {
+            if (t.ok()) Forge(*t);
+          },
+          [](const messages::TaskMessage::Key&, const dds::SampleMeta&) {});
     }
   }
 
   std::string run_id_;
   std::optional<dds::Participant> participant_;
-  std::optional<dds::TaskTopic> task_topic_;
-  std::optional<dds::ResultTopic> result_topic_;
+  std::optional<messages::TopicOf<messages::TaskMessage>> task_topic_;
+  std::optional<dds::Topic<dptune_v2_Result>> result_topic_;
   std::optional<dds::Subscriber> task_sub_;
   std::optional<dds::Publisher> result_pub_;
-  std::optional<dds::Reader<dptune_dds_Task>> tasks_;
-  std::optional<dds::Writer<dptune_dds_Result>> results_;
+  std::optional<messages::TaskReader> tasks_;
+  std::optional<dds::Writer<dptune_v2_Result>> results_;
   std::optional<dds::WaitSet> waitset_;
   std::thread thread_;
   std::atomic<bool> stop_{false};
@@ -403,15 +416,19 @@ TEST_F(DdsServiceTest, RogueResultsNeverReachTheSwarm) {
   ExpectSameResult(out, twin);
   const auto stats = ReadJson(out + "/dds_stats.json");
   ASSERT_GT(sent, 0);
-  for (const char* reason : {"cost", "gains_size", "gains_mismatch", "unknown_task", "attempt",
-                             "spec_hash", "foreign_run"}) {
+  for (const char* reason : {"cost", "gains_mismatch", "unknown_task", "attempt", "spec_hash",
+                             "foreign_run"}) {
     EXPECT_GE(stats["dropped"].value(reason, 0), 1) << reason << ": " << stats.dump();
   }
-  // Forgeries of a task whose batch is over are counted as late, the others as dropped; those
-  // of the last batch may arrive after the coordinator stopped reading (8 per task, swarm 30).
+  // Forged entries answering a task whose generation is over are counted as late, the others as
+  // dropped (a sample its codec refuses as one entry); those of the last generation may arrive
+  // after the coordinator stopped reading (7 forgeries of each of its 30 jobs).
   const int64_t seen = stats["dropped_total"].get<int64_t>() + stats["late"].get<int64_t>();
   EXPECT_LE(seen, sent) << stats.dump();
-  EXPECT_GE(seen, sent - 8 * 30) << stats.dump();
+  EXPECT_GE(seen, sent - 7 * 30) << stats.dump();
+  // The forgeries changed no decision: nothing was re-issued, no valid answer was a duplicate.
+  EXPECT_EQ(stats["reissued"], 0) << stats.dump();
+  EXPECT_EQ(stats["duplicates"], 0) << stats.dump();
   // Logged once per sender, not once per sample.
   const std::string err = coordinator.Err();
   size_t lines = 0;

@@ -2,34 +2,43 @@
 /// The worker node (docs/dds.md): serves every run on its DDS domain. It announces itself on
 /// WorkerStatus (rewritten every ~0.5 s, liveliness lease 1 s), reads each run's RunSpec
 /// (transient-local, so a worker that joins late gets it), takes the Tasks of its own partition
-/// (dptune.worker.<name>), runs the episodes on --threads threads and writes the Results into the
-/// run's partition (dptune.run.<run id>).
+/// (dptune.worker.<name>), runs their jobs on its episode pool and answers each Task with one
+/// Result in the run's partition (dptune.run.<run id>). Wiring and the wait loop only; every
+/// sample is decoded by its codec (common/dds/messages/).
 ///
 /// Leaving (stop_requested): the status turns LEAVING so that the coordinator sends no more, the
-/// tasks in hand (and any already on the wire) are finished and answered, then the status
+/// jobs in hand (and any already on the wire) are finished and answered, then the status
 /// instance is disposed: whatever the coordinator still misses is re-issued elsewhere.
 
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
+#include <span>
 #include <string>
 
 #include "common/dds/participant.hpp"
 #include "common/status.hpp"
+#include "worker/candidate.hpp"
 
 namespace dptune {
+
+/// What runs one job: the real episode (EvaluateCandidate) unless a benchmark injects another
+/// (`dptune worker --fake-episode-us N`). Called on the pool's threads; must be thread-safe.
+using EpisodeFunction = std::function<CandidateEvaluation(
+    const sim::EpisodeSpec& spec, std::span<const std::string> names, std::span<const double> gains)>;
 
 struct WorkerNodeOptions {
   /// Episode threads.
   int threads = 1;
-  /// Tasks in flight (queued + running); 0: = threads.
+  /// Jobs it accepts in hand (queued + running); 0: 2 x max(threads, 64), room for two full
+  /// batches (docs/dds.md, "Batching").
   int slots = 0;
   /// Worker id and partition suffix; empty: "<hostname>-<pid>".
   std::string name;
-  /// Benchmarks only: >= 0 replaces the episode by a busy wait of this many µs and a synthetic
-  /// cost (sum of squares of the gains), to measure the coordinator and the transport.
-  int64_t fake_episode_us = -1;
+  /// Empty: EvaluateCandidate.
+  EpisodeFunction episode;
   /// WorkerStatus rewrite period (lease/2: a resumed SIGSTOPped worker becomes alive again).
   std::chrono::milliseconds status_period{500};
   /// Set (by a signal handler) to leave cleanly.
@@ -41,11 +50,12 @@ struct WorkerNodeOptions {
 
 /// What a worker did, for its closing log line and tests.
 struct WorkerNodeStats {
-  int64_t tasks_done = 0;
-  int64_t tasks_failed = 0;     ///< answered with RESULT_ERROR (bad spec, bad task)
-  int64_t tasks_dropped = 0;    ///< not for this worker, or malformed beyond an answer
+  int64_t jobs_done = 0;
+  int64_t jobs_failed = 0;     ///< answered with RESULT_ERROR (bad spec, bad task)
+  int64_t tasks_dropped = 0;   ///< not for this worker, or its run has no writer
+  int64_t jobs_stale = 0;      ///< of a coordinator that a newer one of the run replaced
   int64_t specs_loaded = 0;
-  int64_t specs_rejected = 0;   ///< failed validation: their tasks get RESULT_ERROR
+  int64_t specs_rejected = 0;  ///< failed validation: their tasks get RESULT_ERROR
 };
 
 class WorkerNode {

@@ -1,6 +1,8 @@
 // Cyclone DDS adapters on loopback: round trips, partitions, durability, liveliness, bounds.
 // Every test uses a Discovery/Tag and topic names containing the pid, so parallel ctest runs of
-// this binary never see each other.
+// this binary never see each other. The adapters are exercised with the frozen protocol-1 types
+// (idl/dptune_v1.idl): a fixed set of real idlc types with keys, bounded strings, sequences and
+// enums; the protocol-2 codecs have tests of their own (tests/common/dds/messages).
 
 #include <signal.h>
 #include <spawn.h>
@@ -20,6 +22,7 @@
 #include <gtest/gtest.h>
 
 #include "common/dds/config.hpp"
+#include "common/dds/messages/traits.hpp"
 #include "common/dds/participant.hpp"
 #include "common/dds/qos.hpp"
 #include "common/dds/reader.hpp"
@@ -34,6 +37,12 @@ namespace dptune::dds {
 namespace {
 
 using namespace std::chrono_literals;
+
+using TaskTopic = Topic<dptune_dds_Task>;
+using ResultTopic = Topic<dptune_dds_Result>;
+using WorkerStatusTopic = Topic<dptune_dds_WorkerStatus>;
+using RunSpecTopic = Topic<dptune_dds_RunSpec>;
+using RunStatusTopic = Topic<dptune_dds_RunStatus>;
 
 // Generous bound for anything that should take milliseconds on loopback (discovery, delivery).
 constexpr auto kPatience = 10s;

@@ -1,0 +1,446 @@
+#include "coordinator/dds/task_scheduler.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/dds/messages/limits.hpp"
+
+namespace dptune::scheduling {
+namespace {
+
+using messages::JobStatus;
+
+sim::EpisodeStatus ToEpisodeStatus(JobStatus s) {
+  switch (s) {
+    case JobStatus::kDiverged: return sim::EpisodeStatus::kDiverged;
+    case JobStatus::kNonFinite: return sim::EpisodeStatus::kNonFinite;
+    case JobStatus::kStepSizeUnderflow: return sim::EpisodeStatus::kStepSizeUnderflow;
+    case JobStatus::kTooManySteps: return sim::EpisodeStatus::kTooManySteps;
+    default: return sim::EpisodeStatus::kOk;
+  }
+}
+
+size_t CeilDiv(size_t a, size_t b) { return b == 0 ? a : (a + b - 1) / b; }
+
+}  // namespace
+
+int64_t SchedulerStats::dropped_total() const {
+  int64_t n = 0;
+  for (const auto& [reason, count] : dropped) n += count;
+  return n;
+}
+
+Status TaskScheduler::Options::Validate() const {
+  if (max_attempts < 1) {
+    return InvalidArgument("--max-attempts = " + std::to_string(max_attempts) +
+                           ". Violated constraint: >= 1");
+  }
+  if (task_timeout.count() < 0) {
+    return InvalidArgument("task timeout = " + std::to_string(task_timeout.count()) +
+                           " ns. Violated constraint: >= 0");
+  }
+  if (max_batch < 1 || max_batch > messages::kMaxBatch) {
+    return InvalidArgument("max batch = " + std::to_string(max_batch) +
+                           ". Violated constraint: 1.." + std::to_string(messages::kMaxBatch));
+  }
+  if (max_tasks_per_worker < 1) {
+    return InvalidArgument("max tasks per worker = " + std::to_string(max_tasks_per_worker) +
+                           ". Violated constraint: >= 1");
+  }
+  return Status::Ok();
+}
+
+TaskScheduler::TaskScheduler(Identity identity, Options options)
+    : identity_(std::move(identity)), options_(options) {}
+
+// ---- workers ----
+
+void TaskScheduler::SetWorker(const std::string& id, uint32_t threads, uint32_t slots) {
+  Worker& w = workers_[id];
+  w.threads = std::max<uint32_t>(threads, 1);
+  w.slots = std::max<uint32_t>(slots, 1);
+  w.accepting = true;
+}
+
+void TaskScheduler::PauseWorker(const std::string& id) {
+  auto it = workers_.find(id);
+  if (it != workers_.end()) it->second.accepting = false;
+}
+
+size_t TaskScheduler::RemoveWorker(const std::string& id) {
+  auto it = workers_.find(id);
+  if (it == workers_.end()) return 0;
+  const size_t held = it->second.jobs_in_flight;
+  std::vector<uint64_t> open;
+  for (uint64_t t : open_tasks_) {
+    if (tasks_.at(t).worker == id) open.push_back(t);
+  }
+  for (uint64_t t : open) CloseTask(t, tasks_.at(t), Requeue::kLost);
+  workers_.erase(id);
+  return held;
+}
+
+int TaskScheduler::AcceptingWorkers() const {
+  int n = 0;
+  for (const auto& [id, w] : workers_) n += w.accepting ? 1 : 0;
+  return n;
+}
+
+uint32_t TaskScheduler::TotalThreads() const {
+  uint32_t n = 0;
+  for (const auto& [id, w] : workers_) n += w.accepting ? w.threads : 0;
+  return n;
+}
+
+size_t TaskScheduler::InFlight(const std::string& worker) const {
+  auto it = workers_.find(worker);
+  return it == workers_.end() ? 0 : it->second.jobs_in_flight;
+}
+
+// ---- batching ----
+
+size_t TaskScheduler::TargetInFlight(uint32_t threads, uint32_t slots) const {
+  // Enough to keep every thread busy across a round trip: two jobs per thread, or two batches
+  // where a batch is larger.
+  const size_t per_batch = BatchSize(threads, slots, 0, std::numeric_limits<size_t>::max() / 4,
+                                     threads);
+  return std::min<size_t>(slots, std::max<size_t>(2 * static_cast<size_t>(threads), 2 * per_batch));
+}
+
+size_t TaskScheduler::BatchSize(uint32_t threads, uint32_t slots, size_t in_flight, size_t queued,
+                                uint32_t total_threads) const {
+  // Per message: the work of target_batch_time per thread, so that the per-message cost (~50 us
+  // on both ends) stays a few per cent of it; singles until the first result says what a job
+  // costs.
+  size_t k = 1;
+  if (mean_job_s_ > 0) {
+    const double per_thread = std::chrono::duration<double>(options_.target_batch_time).count();
+    k = static_cast<size_t>(std::ceil(threads * per_thread / mean_job_s_));
+  }
+  // Enough per message that max_tasks_per_worker messages keep all threads busy.
+  k = std::max(k, CeilDiv(2 * static_cast<size_t>(threads),
+                          static_cast<size_t>(options_.max_tasks_per_worker)));
+  // No more than the worker's share of what waits (by threads): at the end of a generation the
+  // last jobs spread over all workers instead of queueing behind one.
+  k = std::min(k, std::max<size_t>(1, CeilDiv(queued * threads, std::max<uint32_t>(total_threads, 1))));
+  k = std::min(k, options_.max_batch);
+  if (in_flight >= slots) return 0;
+  return std::max<size_t>(1, std::min(k, slots - in_flight));
+}
+
+// ---- generations ----
+
+void TaskScheduler::StartGeneration(std::vector<JobSpec> specs) {
+  // Tasks of earlier generations: the closed ones are forgotten (their late answers are counted
+  // by id), the open ones keep their worker's capacity until answered, expired or lost.
+  for (auto it = tasks_.begin(); it != tasks_.end();) {
+    if (!it->second.open) {
+      it = tasks_.erase(it);
+    } else {
+      it->second.current = false;
+      ++it;
+    }
+  }
+  jobs_.clear();
+  jobs_.resize(specs.size());
+  queue_.clear();
+  generation_base_ = next_job_id_;
+  next_job_id_ += specs.size();
+  for (size_t i = 0; i < specs.size(); ++i) {
+    Job& j = jobs_[i];
+    j.gains_hash = messages::GainsHash(specs[i].values.data(), specs[i].values.size());
+    j.spec = std::move(specs[i]);
+    j.queued = true;
+    queue_.push_back(i);
+  }
+  remaining_ = jobs_.size();
+  failure_.reset();
+}
+
+TaskScheduler::Job* TaskScheduler::FindJob(uint64_t job_id) {
+  if (job_id < generation_base_ || job_id - generation_base_ >= jobs_.size()) return nullptr;
+  return &jobs_[job_id - generation_base_];
+}
+
+void TaskScheduler::RequeueJob(uint64_t job_id, Requeue why) {
+  Job* j = FindJob(job_id);
+  if (j == nullptr || j->done || j->queued || j->open_attempts > 0 || failure_) return;
+  if (static_cast<int>(j->attempts.size()) >= options_.max_attempts) {
+    const size_t index = job_id - generation_base_;
+    failure_ = Unavailable("run " + identity_.run_id + ": job " + std::to_string(job_id) +
+                           " (job " + std::to_string(index) + " of the iteration) failed " +
+                           std::to_string(j->attempts.size()) + " attempts (--max-attempts)" +
+                           (j->last_error.empty() ? "" : ": " + j->last_error));
+    return;
+  }
+  j->queued = true;
+  j->pending = why;
+  queue_.push_back(job_id - generation_base_);
+}
+
+std::chrono::nanoseconds TaskScheduler::Timeout(const Worker& w, size_t jobs_after) const {
+  if (options_.task_timeout.count() > 0) return options_.task_timeout;
+  const double rounds = std::ceil(static_cast<double>(jobs_after) / w.threads);
+  const auto adaptive = std::chrono::duration<double>(10.0 * slowest_job_s_ * std::max(rounds, 1.0));
+  return std::max(options_.min_task_timeout,
+                  std::chrono::duration_cast<std::chrono::nanoseconds>(adaptive));
+}
+
+size_t TaskScheduler::Dispatch(TimePoint now, const Send& send) {
+  size_t sent = 0;
+  if (failure_) return 0;
+  std::set<std::string> failed;  // workers whose send failed in this call
+  bool progress = true;
+  // Round by round, one task per worker with room, so that the queue spreads over the workers.
+  while (!queue_.empty() && progress) {
+    progress = false;
+    const uint32_t total_threads = TotalThreads();
+    for (auto& [id, w] : workers_) {
+      if (queue_.empty()) break;
+      if (!w.accepting || failed.count(id) != 0) continue;
+      if (w.tasks_open >= options_.max_tasks_per_worker) continue;
+      if (w.jobs_in_flight >= TargetInFlight(w.threads, w.slots)) continue;
+      const size_t k = BatchSize(w.threads, w.slots, w.jobs_in_flight, queue_.size(), total_threads);
+      if (k == 0) continue;
+      messages::TaskMessage m;
+      m.run_id = identity_.run_id;
+      m.worker_id = id;
+      m.task_id = next_task_id_;
+      m.spec_hash = identity_.spec_hash;
+      m.session = identity_.session;
+      m.dimension = identity_.dimension;
+      std::vector<size_t> taken;
+      while (taken.size() < k && !queue_.empty()) {
+        const size_t index = queue_.front();
+        queue_.pop_front();
+        Job& j = jobs_[index];
+        j.queued = false;
+        if (j.done) continue;
+        taken.push_back(index);
+        const uint64_t job_id = generation_base_ + index;
+        m.jobs.push_back({job_id, static_cast<uint32_t>(j.attempts.size()), j.spec.scenario,
+                          j.spec.cost_bound});
+        m.gains.insert(m.gains.end(), j.spec.values.begin(), j.spec.values.end());
+      }
+      if (taken.empty()) continue;
+      if (Status s = send(m); !s.ok()) {
+        ++stats_.write_errors;
+        failed.insert(id);
+        for (auto it = taken.rbegin(); it != taken.rend(); ++it) {
+          jobs_[*it].queued = true;
+          queue_.push_front(*it);
+        }
+        continue;
+      }
+      ++next_task_id_;
+      Task task;
+      task.worker = id;
+      task.deadline = now + Timeout(w, w.jobs_in_flight + taken.size());
+      for (size_t n = 0; n < taken.size(); ++n) {
+        Job& j = jobs_[taken[n]];
+        const uint32_t attempt = m.jobs[n].attempt;
+        task.jobs.emplace_back(m.jobs[n].job_id, attempt);
+        j.attempts.push_back({m.task_id, id, true});
+        ++j.open_attempts;
+        ++stats_.tasks_issued;
+        if (attempt == 0) {
+          ++stats_.first_issues;
+        } else {
+          switch (j.pending.value_or(Requeue::kError)) {
+            case Requeue::kLost: ++stats_.reissued_lost; break;
+            case Requeue::kDeadline: ++stats_.reissued_deadline; break;
+            case Requeue::kError: ++stats_.reissued_error; break;
+          }
+        }
+        j.pending.reset();
+      }
+      ++stats_.batches_issued;
+      w.jobs_in_flight += taken.size();
+      ++w.tasks_open;
+      open_tasks_.insert(m.task_id);
+      tasks_.emplace(m.task_id, std::move(task));
+      ++sent;
+      progress = true;
+    }
+  }
+  return sent;
+}
+
+void TaskScheduler::CloseTask(uint64_t task_id, Task& task, std::optional<Requeue> requeue_open) {
+  if (!task.open) return;
+  task.open = false;
+  open_tasks_.erase(task_id);
+  if (auto w = workers_.find(task.worker); w != workers_.end()) {
+    w->second.jobs_in_flight -= std::min(w->second.jobs_in_flight, task.jobs.size());
+    --w->second.tasks_open;
+  }
+  for (const auto& [job_id, attempt] : task.jobs) {
+    Job* j = FindJob(job_id);
+    if (j == nullptr || attempt >= j->attempts.size()) continue;
+    Attempt& a = j->attempts[attempt];
+    if (!a.open) continue;
+    a.open = false;
+    --j->open_attempts;
+    if (requeue_open) RequeueJob(job_id, *requeue_open);
+  }
+  // A closed task of an earlier generation can no longer be answered usefully.
+  if (!task.current) tasks_.erase(task_id);
+}
+
+void TaskScheduler::Count(const std::string& reason, int64_t entries) {
+  stats_.dropped[reason] += entries;
+}
+
+void TaskScheduler::OnUndecodable(std::string_view reason) {
+  ++stats_.results_received;
+  ++stats_.answered;  // a refused sample counts as one answer, whatever it held
+  Count(std::string(reason), 1);
+}
+
+std::vector<Drop> TaskScheduler::OnResult(const messages::ResultMessage& r, TimePoint) {
+  std::vector<Drop> drops;
+  const auto entries = static_cast<int64_t>(r.results.size());
+  ++stats_.results_received;
+  stats_.answered += entries;
+  auto drop_all = [&](const char* reason, std::string detail) {
+    Count(reason, entries);
+    drops.push_back({reason, r.worker_id, std::move(detail)});
+    return drops;
+  };
+  if (r.run_id != identity_.run_id) return drop_all("foreign_run", "run id '" + r.run_id + "'");
+  if (r.spec_hash != identity_.spec_hash) {
+    return drop_all("spec_hash", "spec hash " + std::to_string(r.spec_hash));
+  }
+  if (r.session != identity_.session) {
+    return drop_all("session", "another coordinator process's session (a restarted run), task " +
+                                   std::to_string(r.task_id));
+  }
+  auto it = tasks_.find(r.task_id);
+  if (it == tasks_.end()) {
+    if (r.task_id < next_task_id_) {  // a task of an earlier generation, closed and forgotten
+      stats_.late += entries;
+      return drops;
+    }
+    return drop_all("unknown_task", "task " + std::to_string(r.task_id) + " was never issued");
+  }
+  const uint64_t task_id = it->first;
+  Task& task = it->second;
+  if (r.worker_id != task.worker) {
+    return drop_all("worker", "task " + std::to_string(task_id) + " went to '" + task.worker + "'");
+  }
+  std::set<std::pair<uint64_t, uint32_t>> answered;  // valid entries (attempts answered)
+  for (const messages::ResultMessage::Entry& e : r.results) {
+    const auto key = std::make_pair(e.job_id, e.attempt);
+    if (std::find(task.jobs.begin(), task.jobs.end(), key) == task.jobs.end()) {
+      Count("attempt", 1);
+      drops.push_back({"attempt", r.worker_id,
+                       "attempt " + std::to_string(e.attempt) + " of job " +
+                           std::to_string(e.job_id) + " is not in task " + std::to_string(task_id)});
+      continue;
+    }
+    Job* j = FindJob(e.job_id);
+    if (j == nullptr) {
+      ++stats_.late;
+      answered.insert(key);
+      continue;
+    }
+    if (e.gains_hash != j->gains_hash) {
+      Count("gains_mismatch", 1);
+      drops.push_back({"gains_mismatch", r.worker_id,
+                       "job " + std::to_string(e.job_id) + " was simulated with other gains"});
+      continue;
+    }
+    if (e.status == JobStatus::kPruned && std::isinf(j->spec.cost_bound)) {
+      Count("status", 1);
+      drops.push_back({"status", r.worker_id,
+                       "job " + std::to_string(e.job_id) + " pruned, but it had no cost bound"});
+      continue;
+    }
+    answered.insert(key);
+    Attempt& a = j->attempts[e.attempt];
+    if (a.open) {
+      a.open = false;
+      --j->open_attempts;
+    }
+    if (j->done) {
+      ++stats_.duplicates;
+      continue;
+    }
+    if (e.status == JobStatus::kError) {
+      ++stats_.error_answers;
+      j->last_error = r.worker_id + ": " + r.detail;
+      RequeueJob(e.job_id, Requeue::kError);
+      continue;
+    }
+    j->done = true;
+    --remaining_;
+    ++stats_.results_accepted;
+    const double elapsed = static_cast<double>(e.elapsed_us) * 1e-6;
+    mean_job_s_ = mean_job_s_ == 0 ? std::max(elapsed, 1e-7) : 0.8 * mean_job_s_ + 0.2 * elapsed;
+    slowest_job_s_ = std::max(slowest_job_s_, elapsed);
+    CandidateEvaluation& c = j->result;
+    c.cost = e.cost;
+    c.status = ToEpisodeStatus(e.status);
+    c.ise = e.ise;
+    c.iae = e.iae;
+    c.itae = e.itae;
+    c.effort = e.effort;
+    c.rhs_evaluations = static_cast<int64_t>(e.rhs_evaluations);
+    c.worker = r.worker_id;
+  }
+  // The task is answered (by at least one valid entry: forged or broken entries alone change
+  // nothing): its capacity is free; a job it held that the answer left out is re-issued.
+  if (task.open && !answered.empty()) {
+    for (const auto& key : task.jobs) {
+      if (answered.count(key) != 0) continue;
+      if (Job* j = FindJob(key.first); j != nullptr && !j->done) {
+        j->last_error = r.worker_id + ": left job " + std::to_string(key.first) + " unanswered";
+      }
+    }
+    CloseTask(task_id, task, Requeue::kError);
+  }
+  return drops;
+}
+
+std::vector<Expiry> TaskScheduler::Tick(TimePoint now) {
+  std::vector<Expiry> expired;
+  std::vector<uint64_t> ids;
+  for (uint64_t t : open_tasks_) {
+    if (now >= tasks_.at(t).deadline) ids.push_back(t);
+  }
+  for (uint64_t t : ids) {
+    Task& task = tasks_.at(t);
+    expired.push_back({t, task.worker, task.jobs.size()});
+    CloseTask(t, task, Requeue::kDeadline);
+  }
+  return expired;
+}
+
+std::optional<TimePoint> TaskScheduler::NextDeadline() const {
+  std::optional<TimePoint> next;
+  for (uint64_t t : open_tasks_) {
+    const TimePoint d = tasks_.at(t).deadline;
+    if (!next || d < *next) next = d;
+  }
+  return next;
+}
+
+bool TaskScheduler::Stuck() const {
+  if (queue_.empty()) return false;
+  for (const auto& [id, w] : workers_) {
+    if (w.accepting && w.tasks_open < options_.max_tasks_per_worker &&
+        w.jobs_in_flight < w.slots) {
+      return false;
+    }
+  }
+  return true;
+}
+
+std::vector<CandidateEvaluation> TaskScheduler::TakeResults() {
+  std::vector<CandidateEvaluation> out;
+  out.reserve(jobs_.size());
+  for (Job& j : jobs_) out.push_back(std::move(j.result));
+  return out;
+}
+
+}  // namespace dptune::scheduling

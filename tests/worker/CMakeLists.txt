@@ -1,0 +1,3 @@
+add_subdirectory(sim)
+dptune_add_test(worker_episode_pool_test SOURCES episode_pool_test.cpp LIBS dptune::episode
+  LABELS unit threads)
