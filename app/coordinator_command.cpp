@@ -1,3 +1,4 @@
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -30,8 +31,9 @@ constexpr const char* kZeroLinger =
     "<CycloneDDS><Domain Id=\"any\"><Internal><WriterLingerDuration>0s</WriterLingerDuration>"
     "</Internal></Domain></CycloneDDS>";
 
-// DIR/dds_stats.json, rewritten after every iteration (so that a coordinator killed with -9
-// leaves the counters of its last iteration) and at the end. After --resume it also holds
+// DIR/dds_stats.json, rewritten after an iteration at most every 0.5 s (so that a coordinator
+// killed with -9 leaves counters at most that old, without a file write in every iteration of a
+// fast run) and at the end. After --resume it also holds
 // "earlier": the counters of the coordinator processes before this one, oldest first, as their
 // last dds_stats.json had them.
 class DdsStatsFile final : public RunObserver {
@@ -49,12 +51,20 @@ class DdsStatsFile final : public RunObserver {
     previous.erase("earlier");
     earlier_.push_back(std::move(previous));
   }
-  void OnIteration(const IterationReport&) override { Write(); }
+  void OnIteration(const IterationReport& report) override {
+    const auto now = std::chrono::steady_clock::now();
+    if (!report.finished && now - last_write_ < std::chrono::milliseconds(500)) return;
+    last_write_ = now;
+    Write();
+  }
   void Write() {
     if (!std::filesystem::is_directory(std::filesystem::path(path_).parent_path())) return;
     auto j = nlohmann::json::parse(evaluator_.stats().ToJson());
     if (!earlier_.empty()) j["earlier"] = earlier_;
-    if (Status s = WriteFileAtomically(path_, j.dump(2) + "\n"); !s.ok() && !warned_) {
+    // Counters, not results: no fsync (a coordinator killed with -9 leaves them in the page
+    // cache all the same), so that this per-iteration write does not stall the run.
+    if (Status s = WriteFileAtomically(path_, j.dump(2) + "\n", Durability::kProcessCrash);
+        !s.ok() && !warned_) {
       spdlog::warn("{}", s.message());
       warned_ = true;
     }
@@ -65,6 +75,7 @@ class DdsStatsFile final : public RunObserver {
   const DdsEvaluator& evaluator_;
   nlohmann::json earlier_ = nlohmann::json::array();
   bool warned_ = false;
+  std::chrono::steady_clock::time_point last_write_{};
 };
 
 }  // namespace

@@ -37,7 +37,11 @@ std::string UniqueTag() {
 // Starts `dptune worker` with CYCLONEDDS_URI = config; -1 on failure.
 pid_t SpawnWorker(const std::string& config, int domain, const std::string& name) {
   // One thread per process; the coordinator sizes the batches it sends (docs/dds.md).
-  const std::vector<std::string> args = {"dptune", "--log-level", "warn", "worker", "--threads",
+  // The workers log warnings, or what the coordinator logs when that is more (--log-level debug).
+  const std::string level = spdlog::get_level() < spdlog::level::warn
+                                ? std::string(spdlog::level::to_string_view(spdlog::get_level()).data())
+                                : "warn";
+  const std::vector<std::string> args = {"dptune", "--log-level", level, "worker", "--threads",
                                          "1",      "--name",      name,   "--domain",
                                          std::to_string(domain)};
   std::vector<char*> argv;

@@ -62,7 +62,7 @@ void AddWorkerCommand(CLI::App& app, Action& run) {
       ->check(CLI::Range(1, 1024));
   cmd->add_option("--slots", o->node.slots,
                   "Jobs (episodes) it accepts in hand, queued and running (default: "
-                  "2 x max(--threads, 64), room for two full batches)")
+                  "16 x max(--threads, 64)); the coordinator decides how many it sends")
       ->check(CLI::Range(1, 65536));
   cmd->add_option("--name", o->node.name, "Worker id (default: <hostname>-<pid>)");
   AddDomainOption(*cmd, o->domain);

@@ -1,62 +1,129 @@
 #!/usr/bin/env bash
-# Whole-run benchmarks of the DDS path (docs/benchmarks.md, section "DDS").
-#   (a) the paper's tuning (cache off, more iterations, no stall stop) over DDS with 2 local
-#       worker processes vs --in-process with 2 threads: evaluations per second of the run;
-#   (b) coordinator capacity with zero-cost episodes (worker --fake-episode-us 0) and 1..32
-#       worker processes: evaluations per second.
-# Usage: bench/dds_bench.sh [path/to/dptune]   (REPEAT=n repeats each measurement, default 3)
+# Whole-run benchmarks of the DDS path (docs/benchmarks.md, section "DDS"). Rates are steady
+# state: evaluations per second between the end of iteration 1 and the end of the run, from the
+# run's own history.csv (no process start-up, no waiting for workers, no final report). Each
+# figure is measured REPEAT times, the variants interleaved (a, b, a, b, ...), and reported as the
+# median with the range.
+#   (a) the paper's tuning (cache off, 200 iterations x 30, no stall stop): `run --in-process
+#       --threads 2` vs `run -w 2`; (a5) the same with ~5 ms episodes (t_final 15000 s, 40
+#       iterations);
+#   (b) coordinator capacity with zero-cost episodes (`worker --fake-episode-us 0`): 1..32 worker
+#       processes, 60 iterations x 2000 particles; the coordinator's CPU per evaluation; its peak
+#       RSS on a 40,000-evaluation run.
+# Usage: bench/dds_bench.sh [path/to/dptune] [a|a5|b|all]   (REPEAT=n, default 3)
 set -euo pipefail
-DPTUNE=${1:-build/bin/dptune}
+DPTUNE=$(realpath "${1:-build/bin/dptune}")
+WHAT=${2:-all}
 REPEAT=${REPEAT:-3}
 SRC=$(cd "$(dirname "$0")/.." && pwd)
 WORK=$(mktemp -d /tmp/dptune-dds-bench.XXXXXX)
 trap 'rm -rf "$WORK"' EXIT
 
-# evaluations / elapsed_s of a results directory (the run loop's own clock: no process start-up).
-rate() { python3 -c "import json,sys; b=json.load(open(sys.argv[1]+'/best.json')); print('%.0f' % (b['evaluations']/b['elapsed_s']))" "$1"; }
-median() { sort -n | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
-
-config() {  # iterations swarm_size
-  sed -e "s/max_iterations: 500/max_iterations: $1/" -e 's/max_stall_iterations: 20/max_stall_iterations: 100000/' \
+steady() {  # DIR: steady-state evaluations/s from history.csv
+  python3 - "$1" <<'EOF'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1] + "/history.csv")))
+a, b = rows[0], rows[-1]
+print("%.0f" % ((int(b["evaluations"]) - int(a["evaluations"])) /
+                (float(b["elapsed_s"]) - float(a["elapsed_s"]))))
+EOF
+}
+summary() {  # values...: "median (min-max)"
+  printf '%s\n' "$@" | sort -n | awk '{a[NR]=$1} END {printf "%s (%s-%s)", a[int((NR+1)/2)], a[1], a[NR]}'
+}
+config() {  # iterations swarm_size [t_final]
+  sed -e "s/max_iterations: 500/max_iterations: $1/" \
+      -e 's/max_stall_iterations: 20/max_stall_iterations: 100000/' \
       -e "s/swarm_size: 30/swarm_size: $2/" -e 's/  seed: 1$/  seed: 1\n  cache: false/' \
-      "$SRC/configs/paper.textproto" > "$WORK/c-$1-$2.textproto"
-  echo "$WORK/c-$1-$2.textproto"
+      -e "s/t_final_s: 1500/t_final_s: ${3:-1500}/" \
+      "$SRC/configs/paper.textproto" > "$WORK/c-$1-$2-${3:-1500}.textproto"
+  echo "$WORK/c-$1-$2-${3:-1500}.textproto"
+}
+loopback() {  # tag: a loopback-only Cyclone config with its own discovery tag
+  echo "<CycloneDDS><Domain Id=\"any\"><General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>100</MaxAutoParticipantIndex><Tag>$1</Tag></Discovery></Domain></CycloneDDS>"
 }
 
 echo "# machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), load $(cut -d' ' -f1-3 /proc/loadavg)"
-echo "## (a) paper tuning, cache off, 200 iterations x 30 particles"
-A=$(config 200 30)
-for mode in in-process dds; do
-  rates=()
-  for i in $(seq "$REPEAT"); do
-    out="$WORK/a-$mode-$i"
-    if [ "$mode" = in-process ]; then
-      "$DPTUNE" run --in-process --threads 2 -q -c "$A" -o "$out" > /dev/null
-    else
-      "$DPTUNE" --log-level warn run -w 2 -q -c "$A" -o "$out" > /dev/null
-    fi
-    rates+=("$(rate "$out")")
-  done
-  echo "$mode: ${rates[*]} evaluations/s (median $(printf '%s\n' "${rates[@]}" | median))"
-done
+echo "# dptune: $DPTUNE, REPEAT=$REPEAT"
 
-echo "## (b) coordinator capacity, zero-cost episodes, 20 iterations x 2000 particles"
-B=$(config 20 2000)
-for n in 1 2 4 8 16 32; do
-  rates=()
+in_process_vs_dds() {  # label config
+  local in=() dds=() i out
   for i in $(seq "$REPEAT"); do
-    tag="dptune-bench-$$-$n-$i"
-    export CYCLONEDDS_URI="<CycloneDDS><Domain Id=\"any\"><General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>100</MaxAutoParticipantIndex><Tag>$tag</Tag></Discovery></Domain></CycloneDDS>"
-    pids=()
-    for w in $(seq "$n"); do
-      "$DPTUNE" --log-level warn worker --threads 1 --slots 16 --fake-episode-us 0 --name "b$w" &
-      pids+=($!)
-    done
-    out="$WORK/b-$n-$i"
-    "$DPTUNE" --log-level warn coordinator -q -c "$B" -o "$out" --min-workers "$n" --run-id "bench-$n-$i" > /dev/null
-    kill -TERM "${pids[@]}"; wait "${pids[@]}" || true
-    rates+=("$(rate "$out")")
+    out="$WORK/in-$i"; rm -rf "$out"
+    "$DPTUNE" run --in-process --threads 2 -q -c "$2" -o "$out" > /dev/null
+    in+=("$(steady "$out")")
+    out="$WORK/dds-$i"; rm -rf "$out"
+    "$DPTUNE" --log-level warn run -w 2 -q -c "$2" -o "$out" > /dev/null
+    dds+=("$(steady "$out")")
   done
+  echo "$1 in-process --threads 2: $(summary "${in[@]}") evaluations/s"
+  echo "$1 run -w 2:               $(summary "${dds[@]}") evaluations/s"
+  printf '%s\n' "${in[@]}" > "$WORK/in.txt"
+  printf '%s\n' "${dds[@]}" > "$WORK/dds.txt"
+  local ratios
+  ratios=$(paste "$WORK/dds.txt" "$WORK/in.txt" | awk '{printf "%.3f\n", $1 / $2}')
+  # shellcheck disable=SC2086
+  echo "$1 ratio run -w 2 / in-process, per pair: $(summary $ratios)"
+}
+
+# Starts n zero-cost workers on tag, waits for their discovery to settle, runs the coordinator
+# on config; prints "<steady rate> <coordinator user+sys s> <peak RSS KB> <evaluations>
+# <workers' user+sys s>".
+capacity_run() {  # n config tag out
+  local n=$1 cfg=$2 tag=$3 out=$4 pids=() w
+  export CYCLONEDDS_URI; CYCLONEDDS_URI=$(loopback "$tag")
+  for w in $(seq "$n"); do
+    /usr/bin/time -f "%U %S" -o "$WORK/worker-$w.txt" \
+      "$DPTUNE" --log-level warn worker --threads 1 --fake-episode-us 0 --name "b$w" &
+    pids+=($!)
+  done
+  sleep 3
+  /usr/bin/time -f "%U %S %M" -o "$WORK/time.txt" "$DPTUNE" --log-level warn coordinator -q \
+    -c "$cfg" -o "$out" --min-workers "$n" --run-id "bench-$n-$RANDOM" > /dev/null
+  kill -TERM "${pids[@]}"; wait "${pids[@]}" || true
   unset CYCLONEDDS_URI
-  echo "$n workers: ${rates[*]} evaluations/s (median $(printf '%s\n' "${rates[@]}" | median))"
-done
+  read -r user sys rss < "$WORK/time.txt"
+  local workers_cpu
+  workers_cpu=$(cat "$WORK"/worker-*.txt | awk '{s += $1 + $2} END {print s}')
+  rm -f "$WORK"/worker-*.txt
+  echo "$(steady "$out") $(awk -v u="$user" -v s="$sys" 'BEGIN {print u + s}') $rss $(python3 -c "import json,sys; print(json.load(open(sys.argv[1]+'/best.json'))['evaluations'])" "$out") $workers_cpu"
+}
+
+if [ "$WHAT" = a ] || [ "$WHAT" = all ]; then
+  echo "## (a) paper tuning, cache off, 200 iterations x 30 (~0.5 ms episodes)"
+  in_process_vs_dds "(a)" "$(config 200 30)"
+fi
+if [ "$WHAT" = a5 ] || [ "$WHAT" = all ]; then
+  echo "## (a5) the same with t_final 15000 s (~5 ms episodes), 40 iterations x 30"
+  in_process_vs_dds "(a5)" "$(config 40 30 15000)"
+fi
+if [ "$WHAT" = b ] || [ "$WHAT" = all ]; then
+  echo "## (b) coordinator capacity, zero-cost episodes, 60 iterations x 2000 particles"
+  B=$(config 60 2000)
+  for n in 1 2 4 8 16 32; do
+    rates=()
+    for i in $(seq "$REPEAT"); do
+      read -r rate cpu rss evals < <(capacity_run "$n" "$B" "bench-$$-$n-$i" "$WORK/b-$n-$i")
+      rates+=("$rate")
+    done
+    echo "$n workers: $(summary "${rates[@]}") evaluations/s"
+  done
+  echo "## CPU per evaluation (2 workers): (CPU of 60 iterations - CPU of 1) / evaluations"
+  ONE=$(config 1 2000)
+  per=() per_w=()
+  for i in $(seq "$REPEAT"); do
+    read -r _ cpu_full _ ev_full w_full < <(capacity_run 2 "$B" "bench-$$-cpu-$i" "$WORK/cf-$i")
+    read -r _ cpu_one _ ev_one w_one < <(capacity_run 2 "$ONE" "bench-$$-one-$i" "$WORK/co-$i")
+    per+=("$(awk -v a="$cpu_full" -v b="$cpu_one" -v n="$ev_full" -v m="$ev_one" 'BEGIN {printf "%.2f", (a - b) * 1e6 / (n - m)}')")
+    per_w+=("$(awk -v a="$w_full" -v b="$w_one" -v n="$ev_full" -v m="$ev_one" 'BEGIN {printf "%.2f", (a - b) * 1e6 / (n - m)}')")
+  done
+  echo "coordinator: $(summary "${per[@]}") us CPU per evaluation"
+  echo "workers (both, zero-cost episodes): $(summary "${per_w[@]}") us CPU per evaluation"
+  echo "## coordinator peak RSS, 20 iterations x 2000 = 40,000 evaluations"
+  rss=()
+  for i in $(seq "$REPEAT"); do
+    read -r _ _ kb _ < <(capacity_run 2 "$(config 20 2000)" "bench-$$-rss-$i" "$WORK/r-$i")
+    rss+=("$((kb / 1024))")
+  done
+  echo "coordinator peak RSS: $(summary "${rss[@]}") MB"
+fi

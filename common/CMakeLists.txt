@@ -9,7 +9,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
 add_library(dptune_common STATIC logging.cpp config.cpp files.cpp ${CMAKE_CURRENT_BINARY_DIR}/paper_config.cpp)
 target_include_directories(dptune_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dptune_common
-  PUBLIC dptune::proto dptune::sim spdlog::spdlog
+  PUBLIC dptune::proto dptune::sim spdlog::spdlog Threads::Threads
   PRIVATE dptune_warnings)
 add_library(dptune::common ALIAS dptune_common)
 dptune_fuzz_instrument(dptune_common)  # config_fuzz

@@ -19,7 +19,9 @@ Status Errno(const std::string& what, const std::string& path) {
 
 }  // namespace
 
-Status WriteFileAtomically(const std::string& path, const std::string& bytes) {
+Status WriteFileAtomically(const std::string& path, const std::string& bytes,
+                           Durability durability) {
+  const bool sync = durability == Durability::kPowerLoss;
   const std::filesystem::path target(path);
   const std::filesystem::path dir = target.has_parent_path() ? target.parent_path() : ".";
   const std::string temp = (dir / ("." + target.filename().string() + ".tmp")).string();
@@ -37,7 +39,7 @@ Status WriteFileAtomically(const std::string& path, const std::string& bytes) {
     }
     written += static_cast<size_t>(n);
   }
-  if (::fsync(fd) != 0) {
+  if (sync && ::fsync(fd) != 0) {
     const Status status = Errno("fsync failed", temp);
     ::close(fd);
     ::unlink(temp.c_str());
@@ -52,6 +54,7 @@ Status WriteFileAtomically(const std::string& path, const std::string& bytes) {
     ::unlink(temp.c_str());
     return status;
   }
+  if (!sync) return Status::Ok();
   const int dir_fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (dir_fd >= 0) {
     ::fsync(dir_fd);
@@ -87,6 +90,51 @@ Status EnsureWritableDirectory(const std::string& dir, uint64_t min_free_bytes) 
     }
   }
   return Status::Ok();
+}
+
+BackgroundWriter::BackgroundWriter(size_t max_pending)
+    : max_pending_(max_pending < 1 ? 1 : max_pending), thread_([this] { Loop(); }) {}
+
+BackgroundWriter::~BackgroundWriter() {
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+  }
+  changed_.notify_all();
+  thread_.join();
+}
+
+Status BackgroundWriter::Submit(std::function<Status()> write) {
+  std::unique_lock lock(mutex_);
+  changed_.wait(lock, [&] { return queue_.size() < max_pending_ || !failure_.ok(); });
+  if (!failure_.ok()) return failure_;
+  queue_.push_back(std::move(write));
+  changed_.notify_all();
+  return Status::Ok();
+}
+
+Status BackgroundWriter::Flush() {
+  std::unique_lock lock(mutex_);
+  changed_.wait(lock, [&] { return (queue_.empty() && !running_) || !failure_.ok(); });
+  return failure_;
+}
+
+void BackgroundWriter::Loop() {
+  std::unique_lock lock(mutex_);
+  for (;;) {
+    changed_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+    if (queue_.empty()) return;  // stopping, and everything is written
+    std::function<Status()> write = std::move(queue_.front());
+    queue_.pop_front();
+    if (!failure_.ok()) continue;  // skipped after a failure
+    running_ = true;
+    lock.unlock();
+    Status status = write();
+    lock.lock();
+    running_ = false;
+    if (!status.ok() && failure_.ok()) failure_ = std::move(status);
+    changed_.notify_all();
+  }
 }
 
 }  // namespace dptune

@@ -1,16 +1,60 @@
 #pragma once
 /// File helpers for results and checkpoints: nothing half-written is ever left under the final name.
 
+#include <condition_variable>
+#include <cstddef>
 #include <cstdint>
+#include <deque>
+#include <functional>
+#include <mutex>
 #include <string>
+#include <thread>
 
 #include "common/status.hpp"
 
 namespace dptune {
 
-/// Writes `bytes` to `path` atomically: a temporary file in the same directory, fsync, rename,
-/// then fsync of the directory.
-Status WriteFileAtomically(const std::string& path, const std::string& bytes);
+/// How much a write survives.
+enum class Durability {
+  kPowerLoss,     ///< fsync of the file and of its directory: survives a lost host
+  kProcessCrash,  ///< no fsync (the page cache survives kill -9): for statistics and the like
+};
+
+/// Writes `bytes` to `path` atomically: a temporary file in the same directory, (fsync,) rename,
+/// (then fsync of the directory).
+Status WriteFileAtomically(const std::string& path, const std::string& bytes,
+                           Durability durability = Durability::kPowerLoss);
+
+/// Runs writes on a thread of its own, one after another in the order submitted, so that the
+/// caller (the run loop) does not wait for the disk: an fsync takes ~1.5 ms here, a fifth of an
+/// iteration of the paper's problem over DDS. At most `max_pending` writes wait; Submit blocks
+/// beyond that. The first failed write's Status is kept: every later Submit and Flush returns it,
+/// and later writes are skipped (nothing is written after a failure, so files never get ahead of
+/// one another).
+class BackgroundWriter {
+ public:
+  explicit BackgroundWriter(size_t max_pending = 8);
+  /// Finishes what is queued.
+  ~BackgroundWriter();
+  BackgroundWriter(const BackgroundWriter&) = delete;
+  BackgroundWriter& operator=(const BackgroundWriter&) = delete;
+
+  Status Submit(std::function<Status()> write);
+  /// Waits until every submitted write is done.
+  Status Flush();
+
+ private:
+  void Loop();
+
+  const size_t max_pending_;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::deque<std::function<Status()>> queue_;
+  bool running_ = false;  // a write is in progress
+  bool stopping_ = false;
+  Status failure_;
+  std::thread thread_;
+};
 
 /// Reads a whole file.
 Expected<std::string> ReadFile(const std::string& path);

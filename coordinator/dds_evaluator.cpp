@@ -152,6 +152,7 @@ std::string DdsStats::ToJson() const {
   j["workers_seen"] = workers_seen;
   j["workers_lost"] = workers_lost;
   j["worker_status_dropped"] = worker_status_dropped;
+  j["mean_job_ms"] = mean_job_s * 1e3;
   j["dropped_total"] = s.dropped_total();
   j["dropped"] = nlohmann::json::object();
   for (const auto& [reason, count] : s.dropped) j["dropped"][reason] = count;
@@ -318,6 +319,8 @@ struct DdsEvaluator::Impl {
             LogDrop(std::string(reason), "?", meta.publication_handle, r.status().message());
             return;
           }
+          spdlog::trace("run {}: result of task {} from {} ({} jobs)", options.run_id, r->task_id,
+                        r->worker_id, r->results.size());
           for (const scheduling::Drop& d : scheduler.OnResult(*r, now)) {
             LogDrop(d.reason, d.worker, meta.publication_handle, d.detail);
           }
@@ -341,6 +344,8 @@ struct DdsEvaluator::Impl {
       auto it = channels.find(m.worker_id);
       if (it == channels.end()) return Unavailable("no task writer for worker " + m.worker_id);
       Status s = it->second.writer.Write(m);
+      spdlog::trace("run {}: task {} to {} ({} jobs)", options.run_id, m.task_id, m.worker_id,
+                    m.jobs.size());
       if (!s.ok()) {
         spdlog::warn("run {}: task {} to worker {}: {}", options.run_id, m.task_id, m.worker_id,
                      s.message());
@@ -399,6 +404,7 @@ struct DdsEvaluator::Impl {
       started = true;
     }
     scheduler.StartGeneration(std::move(jobs));
+    spdlog::trace("run {}: a generation of {} jobs", options.run_id, batch.size());
     auto idle_since = Clock::now();
     auto last_log = Clock::now() - options.idle_log_interval;
     for (;;) {
@@ -428,6 +434,7 @@ struct DdsEvaluator::Impl {
       const auto timeout = registry.AnyHandshakeInProgress() || stuck ? 10ms : 100ms;
       if (Status s = Wait(timeout); !s.ok()) return s;
     }
+    spdlog::trace("run {}: generation done", options.run_id);
     return scheduler.TakeResults();
   }
 
@@ -505,6 +512,7 @@ DdsStats DdsEvaluator::stats() const {
   s.workers_seen = impl_->registry.workers_seen();
   s.workers_lost = impl_->workers_lost;
   s.worker_status_dropped = impl_->worker_status_dropped;
+  s.mean_job_s = impl_->scheduler.mean_job_seconds();
   return s;
 }
 

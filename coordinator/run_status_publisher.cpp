@@ -42,6 +42,8 @@ struct RunStatusPublisher::Impl {
   messages::RunStatusWriter writer;
   std::function<int()> workers_alive;
   size_t scenarios = 1;
+  bool written = false;  // a RUNNING sample went out
+  std::chrono::steady_clock::time_point last_running_write{};
   // The sample, kept between writes so that Failed/Finished keep the best.
   messages::RunStatusMessage status;
 
@@ -61,6 +63,7 @@ struct RunStatusPublisher::Impl {
     status.stop_reason = stop_reason;
     status.workers_alive = workers_alive ? static_cast<uint32_t>(workers_alive()) : 0;
     status.updated_unix_ms = UnixMs();
+    written = written || state == messages::RunState::kRunning;
     return writer.Write(status);
   }
 };
@@ -100,6 +103,11 @@ void RunStatusPublisher::OnIteration(const IterationReport& r) {
   impl_->SetProgress(r.iteration, r.evaluations, r.cache_hits, r.best_cost, r.best_position,
                      r.elapsed_s);
   if (r.finished) return;  // PublishFinished follows with the stop reason
+  // At most every 100 ms while running: readers see the newest sample at most that old, and a
+  // run of thousands of iterations a second does not write thousands of samples.
+  const auto now = std::chrono::steady_clock::now();
+  if (impl_->written && now - impl_->last_running_write < std::chrono::milliseconds(100)) return;
+  impl_->last_running_write = now;
   if (Status st = impl_->Write(messages::RunState::kRunning, "running"); !st.ok()) {
     spdlog::warn("run {}: RunStatus: {}", impl_->status.run_id, st.message());
   }

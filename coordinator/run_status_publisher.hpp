@@ -23,7 +23,8 @@ class RunStatusPublisher final : public RunObserver {
       const std::string& results_dir, std::function<int()> workers_alive);
   ~RunStatusPublisher() override;
 
-  /// RUN_RUNNING after each iteration, RUN_FINISHED (with the stop reason) on the final report.
+  /// RUN_RUNNING after an iteration (at most every 100 ms), nothing on the final report
+  /// (PublishFinished or PublishInterrupted follows).
   void OnIteration(const IterationReport& report) override;
   /// RUN_STARTING with no best yet.
   Status PublishStarting();

@@ -1,16 +1,31 @@
 #include "coordinator/scoring.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 
 namespace dptune {
 
+void AppendExactNumber(std::string& out, double v) {
+  if (std::isnan(v)) {
+    out += "nan";
+    return;
+  }
+  if (std::isinf(v)) {
+    out += v > 0 ? "inf" : "-inf";
+    return;
+  }
+  // The shortest text that reads back as the same double (std::to_chars without a format): exact,
+  // and ~10x faster than printf's %.17g, which dominated the coordinator's time per evaluation.
+  char buffer[32];
+  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, v);
+  out.append(buffer, ec == std::errc() ? end : buffer);
+}
+
 std::string ExactNumber(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buffer[40];
-  std::snprintf(buffer, sizeof buffer, "%.17g", v);
-  return buffer;
+  std::string s;
+  AppendExactNumber(s, v);
+  return s;
 }
 
 Expected<std::vector<ScoredCandidate>> ScoreCandidates(
@@ -61,19 +76,35 @@ std::string EvaluationsHeader(const RunSetup& setup) {
   return header;
 }
 
-std::string EvaluationRow(const RunSetup& setup, int iteration, size_t particle,
-                          const std::vector<double>& values, const ScoredCandidate& scored) {
-  std::string row = std::to_string(iteration) + "," + std::to_string(particle);
-  for (double v : values) row += "," + ExactNumber(v);
-  row += "," + ExactNumber(scored.objectives[0]) + "," + sim::ToString(scored.status) + "," +
-         (scored.cached ? "1" : "0") + "," + scored.worker;
+void AppendEvaluationRow(std::string& row, const RunSetup& setup, int iteration, size_t particle,
+                         const std::vector<double>& values, const ScoredCandidate& scored) {
+  row += std::to_string(iteration);
+  row += ',';
+  row += std::to_string(particle);
+  for (double v : values) {
+    row += ',';
+    AppendExactNumber(row, v);
+  }
+  row += ',';
+  AppendExactNumber(row, scored.objectives[0]);
+  row += ',';
+  row += sim::ToString(scored.status);
+  row += scored.cached ? ",1," : ",0,";
+  row += scored.worker;
   if (setup.scenarios.size() > 1) {
-    for (double v : scored.per_scenario) row += "," + ExactNumber(v);
+    for (double v : scored.per_scenario) {
+      row += ',';
+      AppendExactNumber(row, v);
+    }
   }
   if (setup.multi_objective()) {
-    for (double v : scored.objectives) row += "," + ExactNumber(v);
+    for (double v : scored.objectives) {
+      row += ',';
+      AppendExactNumber(row, v);
+    }
   }
-  return row + "\n";
+  row += '\n';
 }
+
 
 }  // namespace dptune

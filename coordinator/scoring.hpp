@@ -27,10 +27,12 @@ Expected<std::vector<ScoredCandidate>> ScoreCandidates(
 /// evaluations.csv: "iteration,particle,<gains>,cost,status,cached,worker" and, when the run has
 /// several scenarios, one column per scenario with its cost; several objectives: one column each.
 std::string EvaluationsHeader(const RunSetup& setup);
-std::string EvaluationRow(const RunSetup& setup, int iteration, size_t particle,
-                          const std::vector<double>& values, const ScoredCandidate& scored);
+/// One row, appended to row (the run loop formats an iteration's rows into one buffer).
+void AppendEvaluationRow(std::string& row, const RunSetup& setup, int iteration, size_t particle,
+                         const std::vector<double>& values, const ScoredCandidate& scored);
 
-/// %.17g (exact round trip), "inf", "nan".
+/// The shortest decimal text that reads back (strtod) as exactly v; "inf", "-inf", "nan".
 std::string ExactNumber(double v);
+void AppendExactNumber(std::string& out, double v);
 
 }  // namespace dptune

@@ -101,10 +101,23 @@ void SetSwarmState(const pso::MultiObjectiveSwarm& swarm, pb::Checkpoint* checkp
   pso::ToProto(swarm.State(), checkpoint->mutable_mopso());
 }
 
+// Doubles as the shortest text that reads back exactly (AppendExactNumber) instead of protobuf's
+// %.17g: the checkpoint of a 2000-particle swarm, written after every iteration, took most of a
+// zero-cost-episode run's time in printf.
+class ShortestDoublePrinter final : public google::protobuf::TextFormat::FastFieldValuePrinter {
+ public:
+  void PrintDouble(double value,
+                   google::protobuf::TextFormat::BaseTextGenerator* generator) const override {
+    std::string text;
+    AppendExactNumber(text, value);
+    generator->PrintString(text);
+  }
+};
+
 template <typename SwarmT>
-Status WriteCheckpoint(const std::string& path, const std::string& run_id, const RunSetup& setup,
-                       const SwarmT& swarm, int64_t evaluations, int64_t cache_hits,
-                       double elapsed_s) {
+pb::Checkpoint MakeCheckpoint(const std::string& run_id, const RunSetup& setup,
+                              const SwarmT& swarm, int64_t evaluations, int64_t cache_hits,
+                              double elapsed_s) {
   pb::Checkpoint checkpoint;
   checkpoint.set_run_id(run_id);
   checkpoint.set_config_hash(setup.config_hash);
@@ -114,10 +127,36 @@ Status WriteCheckpoint(const std::string& path, const std::string& run_id, const
   checkpoint.set_cache_hits(cache_hits);
   checkpoint.set_elapsed_s(elapsed_s);
   checkpoint.set_written_by("dptune 0.1.0");
+  return checkpoint;
+}
+
+Status WriteCheckpoint(const std::string& path, const pb::Checkpoint& checkpoint) {
   std::string text;
   google::protobuf::TextFormat::Printer printer;
+  printer.SetDefaultFieldValuePrinter(new ShortestDoublePrinter());
   if (!printer.PrintToString(checkpoint, &text)) return Internal("cannot print checkpoint");
   return WriteFileAtomically(path, text);
+}
+
+// The files of one iteration, written by the background writer in this order (a crash leaves
+// rows of at most one iteration beyond the checkpoint, which a resume drops): evaluations.csv
+// rows, the history.csv row, the checkpoint.
+Status SubmitIteration(BackgroundWriter& writer, CsvAppender& evaluations_csv,
+                       CsvAppender& history, std::string rows, std::string history_row,
+                       const std::string& checkpoint_path, pb::Checkpoint checkpoint) {
+  if (Status s = writer.Submit([&evaluations_csv, rows = std::move(rows)] {
+        return evaluations_csv.Write(rows);
+      });
+      !s.ok()) {
+    return s;
+  }
+  if (Status s = writer.Submit([&history, row = std::move(history_row)] { return history.Write(row); });
+      !s.ok()) {
+    return s;
+  }
+  return writer.Submit([&checkpoint_path, checkpoint = std::move(checkpoint)] {
+    return WriteCheckpoint(checkpoint_path, checkpoint);
+  });
 }
 
 std::optional<sim::EpisodeStatus> ParseStatus(const std::string& text) {
@@ -466,6 +505,8 @@ Expected<TuningResult> RunParetoTuning(const RunSetup& setup, Evaluator& inner,
       !s.ok()) {
     return s;
   }
+  // Declared after the files it writes: destroyed (and so finished) first.
+  BackgroundWriter writer;
   const auto start = Clock::now();
   auto elapsed = [&] {
     return counters.elapsed_before + std::chrono::duration<double>(Clock::now() - start).count();
@@ -488,7 +529,7 @@ Expected<TuningResult> RunParetoTuning(const RunSetup& setup, Evaluator& inner,
     int finite = 0;
     for (size_t i = 0; i < candidates.size(); ++i) {
       objectives.push_back((*scored)[i].objectives);
-      rows += EvaluationRow(setup, iteration, i, candidates[i], (*scored)[i]);
+      AppendEvaluationRow(rows, setup, iteration, i, candidates[i], (*scored)[i]);
       if (std::isfinite((*scored)[i].objectives[0])) {
         sum += (*scored)[i].objectives[0];
         ++finite;
@@ -503,16 +544,13 @@ Expected<TuningResult> RunParetoTuning(const RunSetup& setup, Evaluator& inner,
     }
     const double mean = finite > 0 ? sum / finite : std::numeric_limits<double>::quiet_NaN();
     const double now = elapsed();
-    if (Status s = evaluations_csv.Write(rows); !s.ok()) return s;
-    if (Status s = history.Write(std::to_string(iteration) + "," + Exact(best_first) + "," +
-                                 Exact(mean) + "," + std::to_string(evaluations) + "," +
-                                 std::to_string(cache_hits()) + "," + Exact(now) + "," +
-                                 std::to_string(swarm.archive().points().size()) + "\n");
-        !s.ok()) {
-      return s;
-    }
-    if (Status s = WriteCheckpoint(checkpoint_path, result.run_id, setup, swarm, evaluations,
-                                   cache_hits(), now);
+    if (Status s = SubmitIteration(
+            writer, evaluations_csv, history, std::move(rows),
+            std::to_string(iteration) + "," + Exact(best_first) + "," + Exact(mean) + "," +
+                std::to_string(evaluations) + "," + std::to_string(cache_hits()) + "," +
+                Exact(now) + "," + std::to_string(swarm.archive().points().size()) + "\n",
+            checkpoint_path,
+            MakeCheckpoint(result.run_id, setup, swarm, evaluations, cache_hits(), now));
         !s.ok()) {
       return s;
     }
@@ -533,6 +571,7 @@ Expected<TuningResult> RunParetoTuning(const RunSetup& setup, Evaluator& inner,
       observer->OnIteration(report);
     }
   }
+  if (Status s = writer.Flush(); !s.ok()) return s;
   result.iterations = swarm.iteration();
   result.evaluations = evaluations;
   result.cache_hits = cache_hits();
@@ -610,6 +649,8 @@ Expected<TuningResult> RunTuning(const RunSetup& setup, Evaluator& inner,
       !s.ok()) {
     return s;
   }
+  // Declared after the files it writes: destroyed (and so finished) first.
+  BackgroundWriter writer;
 
   const auto start = Clock::now();
   auto elapsed = [&] {
@@ -636,22 +677,20 @@ Expected<TuningResult> RunTuning(const RunSetup& setup, Evaluator& inner,
     std::string rows;
     for (size_t i = 0; i < candidates.size(); ++i) {
       costs[i] = (*scored)[i].objectives[0];
-      rows += EvaluationRow(setup, iteration, i, candidates[i], (*scored)[i]);
+      AppendEvaluationRow(rows, setup, iteration, i, candidates[i], (*scored)[i]);
     }
     swarm->Tell(costs);
     evaluations += static_cast<int64_t>(candidates.size());
     evaluations_this_session += static_cast<int64_t>(candidates.size());
     const pso::IterationRecord& record = swarm->history().back();
     const double now = elapsed();
-    if (Status s = evaluations_csv.Write(rows); !s.ok()) return s;
-    if (Status s = history.Write(std::to_string(iteration) + "," + Exact(record.best_cost) + "," +
-                                 Exact(record.mean_cost) + "," + std::to_string(evaluations) +
-                                 "," + std::to_string(cache_hits()) + "," + Exact(now) + "\n");
-        !s.ok()) {
-      return s;
-    }
-    if (Status s = WriteCheckpoint(checkpoint_path, result.run_id, setup, *swarm, evaluations,
-                                   cache_hits(), now);
+    if (Status s = SubmitIteration(
+            writer, evaluations_csv, history, std::move(rows),
+            std::to_string(iteration) + "," + Exact(record.best_cost) + "," +
+                Exact(record.mean_cost) + "," + std::to_string(evaluations) + "," +
+                std::to_string(cache_hits()) + "," + Exact(now) + "\n",
+            checkpoint_path,
+            MakeCheckpoint(result.run_id, setup, *swarm, evaluations, cache_hits(), now));
         !s.ok()) {
       return s;
     }
@@ -674,6 +713,7 @@ Expected<TuningResult> RunTuning(const RunSetup& setup, Evaluator& inner,
     }
   }
 
+  if (Status s = writer.Flush(); !s.ok()) return s;
   result.best_cost = swarm->best_cost();
   result.best_position = swarm->best_position();
   result.iterations = swarm->iteration();

@@ -1,13 +1,20 @@
 #include "worker/episode_pool.hpp"
 
+#include <pthread.h>
+#include <sched.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <memory>
 
 #include "common/check.hpp"
 
 namespace dptune {
 
-EpisodePool::EpisodePool(int threads) {
+EpisodePool::EpisodePool(int threads, Priority priority) : priority_(priority) {
   DPTUNE_CHECK(threads >= 1);
   threads_.reserve(static_cast<size_t>(threads));
   for (int i = 0; i < threads; ++i) threads_.emplace_back([this] { Loop(); });
@@ -36,6 +43,20 @@ size_t EpisodePool::pending() const {
 }
 
 void EpisodePool::Loop() {
+  if (priority_ == Priority::kBackground) {
+    // Throughput work: the thread's own nice +10 (setpriority takes a thread id on Linux) and
+    // SCHED_BATCH, so that the process's DDS threads (a task arriving, a result going out) and a
+    // coordinator on the same host get a CPU at once instead of after a time slice: on 2 cores
+    // with two workers, 10 % of the messages used to wait 0.2-5 ms for one. Lowering one's own
+    // priority needs no privilege; where it is refused, the thread stays as it was.
+    const auto tid = static_cast<id_t>(::gettid());
+    errno = 0;
+    const int nice = ::getpriority(PRIO_PROCESS, tid);
+    if (errno == 0) (void)::setpriority(PRIO_PROCESS, tid, std::min(nice + 10, 19));
+    sched_param param{};
+    param.sched_priority = 0;
+    (void)pthread_setschedparam(pthread_self(), SCHED_BATCH, &param);
+  }
   std::unique_lock lock(mutex_);
   for (;;) {
     work_ready_.wait(lock, [&] { return stopping_ || !queue_.empty(); });

@@ -14,8 +14,14 @@ namespace dptune {
 
 class EpisodePool {
  public:
+  /// How its threads are scheduled against the other threads of the host.
+  enum class Priority {
+    kNormal,      ///< as any thread (the in-process evaluator: nothing else to wait for)
+    kBackground,  ///< nice +10 and SCHED_BATCH (Linux): a worker's episodes never delay its own
+                  ///< DDS threads, nor a coordinator's on the same host, by a time slice
+  };
   /// threads >= 1.
-  explicit EpisodePool(int threads);
+  explicit EpisodePool(int threads, Priority priority = Priority::kNormal);
   /// Runs what is queued, then joins the threads.
   ~EpisodePool();
   EpisodePool(const EpisodePool&) = delete;
@@ -35,6 +41,7 @@ class EpisodePool {
  private:
   void Loop();
 
+  const Priority priority_;
   mutable std::mutex mutex_;
   std::condition_variable work_ready_;
   std::deque<std::function<void()>> queue_;

@@ -99,33 +99,40 @@ size_t TaskScheduler::InFlight(const std::string& worker) const {
 
 // ---- batching ----
 
-size_t TaskScheduler::TargetInFlight(uint32_t threads, uint32_t slots) const {
-  // Enough to keep every thread busy across a round trip: two jobs per thread, or two batches
-  // where a batch is larger.
-  const size_t per_batch = BatchSize(threads, slots, 0, std::numeric_limits<size_t>::max() / 4,
-                                     threads);
-  return std::min<size_t>(slots, std::max<size_t>(2 * static_cast<size_t>(threads), 2 * per_batch));
-}
-
-size_t TaskScheduler::BatchSize(uint32_t threads, uint32_t slots, size_t in_flight, size_t queued,
-                                uint32_t total_threads) const {
-  // Per message: the work of target_batch_time per thread, so that the per-message cost (~50 us
-  // on both ends) stays a few per cent of it; singles until the first result says what a job
-  // costs.
-  size_t k = 1;
-  if (mean_job_s_ > 0) {
-    const double per_thread = std::chrono::duration<double>(options_.target_batch_time).count();
-    k = static_cast<size_t>(std::ceil(threads * per_thread / mean_job_s_));
-  }
-  // Enough per message that max_tasks_per_worker messages keep all threads busy.
+size_t TaskScheduler::BatchSize(uint32_t threads) const {
+  // Unknown cost: singles, until the first answers say what a job takes.
+  if (mean_job_s_ <= 0) return 1;
+  // The work of target_batch_time per thread, so that the per-message cost stays a few per cent
+  // of it; at least message_overhead of work; enough per message that max_tasks_per_worker
+  // messages keep every thread busy.
+  const double per_thread = std::chrono::duration<double>(options_.target_batch_time).count();
+  const double overhead = std::chrono::duration<double>(options_.message_overhead).count();
+  size_t k = static_cast<size_t>(std::ceil(threads * per_thread / mean_job_s_));
+  k = std::max(k, static_cast<size_t>(std::ceil(overhead / mean_job_s_)));
   k = std::max(k, CeilDiv(2 * static_cast<size_t>(threads),
                           static_cast<size_t>(options_.max_tasks_per_worker)));
-  // No more than the worker's share of what waits (by threads): at the end of a generation the
-  // last jobs spread over all workers instead of queueing behind one.
-  k = std::min(k, std::max<size_t>(1, CeilDiv(queued * threads, std::max<uint32_t>(total_threads, 1))));
-  k = std::min(k, options_.max_batch);
-  if (in_flight >= slots) return 0;
-  return std::max<size_t>(1, std::min(k, slots - in_flight));
+  return std::clamp<size_t>(k, 1, options_.max_batch);
+}
+
+size_t TaskScheduler::TargetInFlight(uint32_t threads, uint32_t slots) const {
+  // Enough to keep every thread busy across a round trip: two jobs per thread, two batches, and
+  // min_share_time of work per thread; never more than the worker's slots or its open tasks.
+  size_t target = std::max<size_t>(2 * static_cast<size_t>(threads), 2 * BatchSize(threads));
+  if (mean_job_s_ > 0) {
+    const double share = std::chrono::duration<double>(options_.min_share_time).count();
+    target = std::max(target, static_cast<size_t>(std::ceil(threads * share / mean_job_s_)));
+  }
+  target = std::min(target, options_.max_batch * static_cast<size_t>(options_.max_tasks_per_worker));
+  return std::min<size_t>(target, slots);
+}
+
+uint32_t TaskScheduler::ThreadsNeeded(size_t queued, uint32_t available) const {
+  if (mean_job_s_ <= 0 || available == 0) return available;
+  // A thread that gets work should get min_share_time of it: cheap work goes to as few workers
+  // as it keeps busy (every worker that takes part costs a wake-up and a round trip per task).
+  const double share = std::chrono::duration<double>(options_.min_share_time).count();
+  const double needed = std::ceil(static_cast<double>(queued) * mean_job_s_ / share);
+  return static_cast<uint32_t>(std::clamp<double>(needed, 1.0, available));
 }
 
 // ---- generations ----
@@ -188,23 +195,51 @@ std::chrono::nanoseconds TaskScheduler::Timeout(const Worker& w, size_t jobs_aft
 
 size_t TaskScheduler::Dispatch(TimePoint now, const Send& send) {
   size_t sent = 0;
-  if (failure_) return 0;
-  std::set<std::string> failed;  // workers whose send failed in this call
+  if (failure_ || queue_.empty()) return 0;
+  // Who takes part (docs/dds.md, "Batching"): the workers with room, in a stable order, until
+  // their threads reach what the waiting work needs; each gets its share of the queue by threads
+  // (capped by what it should hold), sent in batches.
+  struct Pick {
+    std::string id;
+    size_t allowance = 0;
+  };
+  std::vector<Pick> picks;
+  uint32_t available = 0;
+  for (const auto& [id, w] : workers_) {
+    if (w.accepting && w.tasks_open < options_.max_tasks_per_worker &&
+        w.jobs_in_flight < TargetInFlight(w.threads, w.slots)) {
+      available += w.threads;
+    }
+  }
+  const uint32_t needed = ThreadsNeeded(queue_.size(), available);
+  uint32_t picked_threads = 0;
+  for (const auto& [id, w] : workers_) {
+    if (picked_threads >= needed) break;
+    const size_t target = TargetInFlight(w.threads, w.slots);
+    if (!w.accepting || w.tasks_open >= options_.max_tasks_per_worker || w.jobs_in_flight >= target) {
+      continue;
+    }
+    picks.push_back({id, target - w.jobs_in_flight});
+    picked_threads += w.threads;
+  }
+  const size_t queued = queue_.size();
+  for (Pick& p : picks) {
+    const Worker& w = workers_.at(p.id);
+    p.allowance = std::min(p.allowance, std::max<size_t>(1, CeilDiv(queued * w.threads,
+                                                                    std::max(picked_threads, 1u))));
+  }
+  // Round by round, one task per picked worker, so that a short queue spreads over them.
   bool progress = true;
-  // Round by round, one task per worker with room, so that the queue spreads over the workers.
   while (!queue_.empty() && progress) {
     progress = false;
-    const uint32_t total_threads = TotalThreads();
-    for (auto& [id, w] : workers_) {
+    for (Pick& p : picks) {
       if (queue_.empty()) break;
-      if (!w.accepting || failed.count(id) != 0) continue;
-      if (w.tasks_open >= options_.max_tasks_per_worker) continue;
-      if (w.jobs_in_flight >= TargetInFlight(w.threads, w.slots)) continue;
-      const size_t k = BatchSize(w.threads, w.slots, w.jobs_in_flight, queue_.size(), total_threads);
-      if (k == 0) continue;
+      Worker& w = workers_.at(p.id);
+      if (p.allowance == 0 || w.tasks_open >= options_.max_tasks_per_worker) continue;
+      const size_t k = std::min(BatchSize(w.threads), p.allowance);
       messages::TaskMessage m;
       m.run_id = identity_.run_id;
-      m.worker_id = id;
+      m.worker_id = p.id;
       m.task_id = next_task_id_;
       m.spec_hash = identity_.spec_hash;
       m.session = identity_.session;
@@ -225,7 +260,7 @@ size_t TaskScheduler::Dispatch(TimePoint now, const Send& send) {
       if (taken.empty()) continue;
       if (Status s = send(m); !s.ok()) {
         ++stats_.write_errors;
-        failed.insert(id);
+        p.allowance = 0;  // no more to this worker in this call
         for (auto it = taken.rbegin(); it != taken.rend(); ++it) {
           jobs_[*it].queued = true;
           queue_.push_front(*it);
@@ -234,13 +269,13 @@ size_t TaskScheduler::Dispatch(TimePoint now, const Send& send) {
       }
       ++next_task_id_;
       Task task;
-      task.worker = id;
+      task.worker = p.id;
       task.deadline = now + Timeout(w, w.jobs_in_flight + taken.size());
       for (size_t n = 0; n < taken.size(); ++n) {
         Job& j = jobs_[taken[n]];
         const uint32_t attempt = m.jobs[n].attempt;
         task.jobs.emplace_back(m.jobs[n].job_id, attempt);
-        j.attempts.push_back({m.task_id, id, true});
+        j.attempts.push_back({m.task_id, p.id, true});
         ++j.open_attempts;
         ++stats_.tasks_issued;
         if (attempt == 0) {
@@ -257,6 +292,7 @@ size_t TaskScheduler::Dispatch(TimePoint now, const Send& send) {
       ++stats_.batches_issued;
       w.jobs_in_flight += taken.size();
       ++w.tasks_open;
+      p.allowance -= std::min(p.allowance, taken.size());
       open_tasks_.insert(m.task_id);
       tasks_.emplace(m.task_id, std::move(task));
       ++sent;
@@ -331,7 +367,11 @@ std::vector<Drop> TaskScheduler::OnResult(const messages::ResultMessage& r, Time
   std::set<std::pair<uint64_t, uint32_t>> answered;  // valid entries (attempts answered)
   for (const messages::ResultMessage::Entry& e : r.results) {
     const auto key = std::make_pair(e.job_id, e.attempt);
-    if (std::find(task.jobs.begin(), task.jobs.end(), key) == task.jobs.end()) {
+    // Entries come in the task's order: look there first, then search.
+    const size_t n = static_cast<size_t>(&e - r.results.data());
+    const bool in_task = (n < task.jobs.size() && task.jobs[n] == key) ||
+                         std::find(task.jobs.begin(), task.jobs.end(), key) != task.jobs.end();
+    if (!in_task) {
       Count("attempt", 1);
       drops.push_back({"attempt", r.worker_id,
                        "attempt " + std::to_string(e.attempt) + " of job " +
@@ -375,8 +415,10 @@ std::vector<Drop> TaskScheduler::OnResult(const messages::ResultMessage& r, Time
     j->done = true;
     --remaining_;
     ++stats_.results_accepted;
-    const double elapsed = static_cast<double>(e.elapsed_us) * 1e-6;
-    mean_job_s_ = mean_job_s_ == 0 ? std::max(elapsed, 1e-7) : 0.8 * mean_job_s_ + 0.2 * elapsed;
+    // A job takes at least the 1 us the worker's clock resolves (a zero-cost fake episode
+    // reports 0): the mean never decays to "unknown".
+    const double elapsed = std::max(static_cast<double>(e.elapsed_us), 1.0) * 1e-6;
+    mean_job_s_ = mean_job_s_ == 0 ? elapsed : 0.8 * mean_job_s_ + 0.2 * elapsed;
     slowest_job_s_ = std::max(slowest_job_s_, elapsed);
     CandidateEvaluation& c = j->result;
     c.cost = e.cost;

@@ -94,8 +94,15 @@ class TaskScheduler {
     /// job seen x the jobs queued ahead per thread at the worker).
     std::chrono::nanoseconds task_timeout{0};
     std::chrono::nanoseconds min_task_timeout = std::chrono::seconds(10);
-    /// The work a Task should carry per worker thread (docs/dds.md, "Batching").
-    std::chrono::nanoseconds target_batch_time = std::chrono::milliseconds(1);
+    /// The work a Task should carry per worker thread (docs/dds.md, "Batching": 3 ms was the best
+    /// of 0.5, 1, 2, 3 and 5 ms for the paper's problem on 2 workers).
+    std::chrono::nanoseconds target_batch_time = std::chrono::milliseconds(3);
+    /// What one Task or Result costs (a worker's dds_write took 144 us on average here): a batch
+    /// carries at least this much work.
+    std::chrono::nanoseconds message_overhead = std::chrono::microseconds(150);
+    /// A worker thread that gets work gets at least this much of it (docs/dds.md, "Batching"):
+    /// cheap work goes to as few workers as it keeps busy.
+    std::chrono::nanoseconds min_share_time = std::chrono::milliseconds(2);
     size_t max_batch = 64;
     /// Open tasks per worker at most (the Task writer's history depth must be at least this).
     int max_tasks_per_worker = 16;
@@ -148,13 +155,15 @@ class TaskScheduler {
   /// The running mean of a job's wall time on its worker (0 before the first result).
   double mean_job_seconds() const { return mean_job_s_; }
 
-  /// The batch size for a worker of these threads and slots with `in_flight` jobs in hand, given
-  /// `queued` jobs waiting over `total_threads` threads of accepting workers and a mean job
-  /// time (0: unknown). Exposed for tests and docs/dds.md's table.
-  size_t BatchSize(uint32_t threads, uint32_t slots, size_t in_flight, size_t queued,
-                   uint32_t total_threads) const;
+  // The batching rule (docs/dds.md, "Batching"), from the mean job time seen so far; public for
+  // tests and the table in the docs.
+  /// Jobs per Task for a worker of these threads (before its share of the queue caps it).
+  size_t BatchSize(uint32_t threads) const;
   /// The jobs a worker of these threads and slots should hold at most.
   size_t TargetInFlight(uint32_t threads, uint32_t slots) const;
+  /// Of `available` threads, how many `queued` jobs keep busy for min_share_time each (all of
+  /// them while the job time is unknown).
+  uint32_t ThreadsNeeded(size_t queued, uint32_t available) const;
 
  private:
   enum class Requeue { kLost, kDeadline, kError };

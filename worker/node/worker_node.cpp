@@ -90,7 +90,8 @@ struct Batch {
   std::shared_ptr<RunChannel> channel;
   messages::TaskMessage task;
   messages::ResultMessage result;
-  std::atomic<size_t> remaining{0};
+  std::atomic<size_t> next{0};       // the next job a pool item takes
+  std::atomic<size_t> remaining{0};  // jobs not finished
 };
 
 struct Parked {
@@ -163,7 +164,7 @@ Expected<Entities> Entities::Create(const dds::Participant& p, const std::string
 #undef DPTUNE_TRY_ASSIGN
 
 uint32_t DefaultSlots(int threads) {
-  return static_cast<uint32_t>(2 * std::max<int>(threads, static_cast<int>(messages::kMaxBatch)));
+  return static_cast<uint32_t>(16 * std::max<int>(threads, static_cast<int>(messages::kMaxBatch)));
 }
 
 }  // namespace
@@ -206,7 +207,10 @@ std::string DefaultWorkerName() {
 
 struct WorkerNode::Impl {
   Impl(const dds::Participant& p, WorkerNodeOptions o, Entities e)
-      : participant(p), options(std::move(o)), entities(std::move(e)), pool(options.threads) {}
+      : participant(p),
+        options(std::move(o)),
+        entities(std::move(e)),
+        pool(options.threads, EpisodePool::Priority::kBackground) {}
 
   const dds::Participant& participant;
   WorkerNodeOptions options;
@@ -544,14 +548,23 @@ struct WorkerNode::Impl {
     batch->remaining = t.jobs.size();
     batch->task = t;
     busy.fetch_add(static_cast<uint32_t>(t.jobs.size()));
-    for (size_t i = 0; i < t.jobs.size(); ++i) {
-      pool.Submit([this, batch, i] { RunJob(*batch, i); });
+    // One pool item per thread the batch can use, each taking the next job until none is left:
+    // a batch of 64 cheap jobs costs one hand-off, not 64.
+    const size_t items = std::min<size_t>(t.jobs.size(), static_cast<size_t>(pool.threads()));
+    for (size_t n = 0; n < items; ++n) {
+      pool.Submit([this, batch] {
+        for (size_t i = batch->next.fetch_add(1); i < batch->task.jobs.size();
+             i = batch->next.fetch_add(1)) {
+          RunJob(*batch, i);
+        }
+      });
     }
     return true;
   }
 
   void OnTask(Expected<messages::TaskMessage> task) {
     ++tasks_received;
+    if (task.ok()) spdlog::trace("worker {}: task {} arrived", options.name, task->task_id);
     if (!task.ok()) {
       ++tasks_dropped;
       spdlog::warn("worker {}: dropped a malformed task: {}", options.name,
@@ -633,6 +646,7 @@ struct WorkerNode::Impl {
     if (Status s = b.channel->writer.Write(b.result); !s.ok()) {
       spdlog::warn("worker {}: result of task {}: {}", options.name, b.task.task_id, s.message());
     }
+    spdlog::trace("worker {}: answered task {}", options.name, b.task.task_id);
   }
 
   // ---- main loop ----

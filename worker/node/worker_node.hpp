@@ -32,8 +32,8 @@ using EpisodeFunction = std::function<CandidateEvaluation(
 struct WorkerNodeOptions {
   /// Episode threads.
   int threads = 1;
-  /// Jobs it accepts in hand (queued + running); 0: 2 x max(threads, 64), room for two full
-  /// batches (docs/dds.md, "Batching").
+  /// Jobs it accepts in hand (queued + running); 0: 16 x max(threads, 64), room for sixteen full
+  /// batches (the coordinator decides how much of it to use: docs/dds.md, "Batching").
   int slots = 0;
   /// Worker id and partition suffix; empty: "<hostname>-<pid>".
   std::string name;

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -130,6 +131,7 @@ std::vector<double> Costs(const std::vector<CandidateEvaluation>& results) {
   return c;
 }
 
+/// The costs Answer gives a generation of n jobs (Answer counts from the generation's first id).
 std::vector<double> Expected(size_t n) {
   std::vector<double> c;
   for (size_t i = 0; i < n; ++i) c.push_back(100.0 + static_cast<double>(i));
@@ -168,32 +170,80 @@ TEST(TaskSchedulerTest, TheFirstTasksAreSinglesThenBatchesFollowTheEpisodeCost) 
   CheckInvariants(h.scheduler);
 }
 
-TEST(TaskSchedulerTest, BatchSizeFollowsCostThreadsSlotsAndTheRemainingQueue) {
+/// A scheduler that has seen one answer of `elapsed_us` (its mean job time).
+TaskScheduler Learned(uint64_t elapsed_us) {
   TaskScheduler s(TestIdentity(), TestOptions());
-  // Unknown cost: singles.
-  EXPECT_EQ(s.BatchSize(1, 128, 0, 1000, 2), 1u);
-  s.SetWorker("w", 1, 128);
+  s.SetWorker("w", 1, 1024);
   s.StartGeneration(Jobs(1));
   TaskMessage t;
   (void)s.Dispatch(kT0, [&](const TaskMessage& m) {
     t = m;
     return Status::Ok();
   });
-  (void)s.OnResult(Answer(t, 1, 500), kT0);  // 0.5 ms episodes
-  EXPECT_DOUBLE_EQ(s.mean_job_seconds(), 500e-6);
-  // 1 ms of work per thread per message: 2 jobs for one thread, 16 for eight.
-  EXPECT_EQ(s.BatchSize(1, 128, 0, 1000, 2), 2u);
-  EXPECT_EQ(s.BatchSize(8, 128, 0, 1000, 16), 16u);
-  // The worker's share of what waits, by threads: 3 waiting over 2 threads -> 2 for one thread.
-  EXPECT_EQ(s.BatchSize(8, 128, 0, 3, 16), 2u);
-  EXPECT_EQ(s.BatchSize(1, 128, 0, 1, 2), 1u);
-  // Slots bound it; a full worker gets nothing.
-  EXPECT_EQ(s.BatchSize(8, 20, 15, 1000, 16), 5u);
-  EXPECT_EQ(s.BatchSize(8, 20, 20, 1000, 16), 0u);
-  // Enough in flight to keep the threads busy: two jobs per thread or two batches.
-  EXPECT_EQ(s.TargetInFlight(1, 128), 4u);
-  EXPECT_EQ(s.TargetInFlight(8, 128), 32u);
-  EXPECT_EQ(s.TargetInFlight(8, 10), 10u);
+  (void)s.OnResult(Answer(t, 1, elapsed_us), kT0);
+  return s;
+}
+
+TEST(TaskSchedulerTest, BatchingFollowsTheJobCost) {
+  // Unknown cost: singles, two per thread, every thread.
+  TaskScheduler unknown(TestIdentity(), TestOptions());
+  EXPECT_EQ(unknown.BatchSize(1), 1u);
+  EXPECT_EQ(unknown.TargetInFlight(1, 1024), 2u);
+  EXPECT_EQ(unknown.ThreadsNeeded(1000, 32), 32u);
+
+  // The paper's episodes (0.5 ms): 3 ms of work per thread per task (target_batch_time), two
+  // tasks in hand.
+  const TaskScheduler paper = Learned(500);
+  EXPECT_DOUBLE_EQ(paper.mean_job_seconds(), 500e-6);
+  EXPECT_EQ(paper.BatchSize(1), 6u);
+  EXPECT_EQ(paper.BatchSize(8), 48u);
+  EXPECT_EQ(paper.TargetInFlight(1, 1024), 12u);
+  EXPECT_EQ(paper.TargetInFlight(8, 1024), 96u);
+  EXPECT_EQ(paper.TargetInFlight(8, 10), 10u);  // the worker's slots bound it
+  EXPECT_EQ(paper.ThreadsNeeded(30, 2), 2u);     // 15 ms of work: both threads
+  EXPECT_EQ(paper.ThreadsNeeded(3, 16), 1u);     // 1.5 ms: one
+
+  // Sea-state episodes (20 ms): singles, two per thread.
+  const TaskScheduler sea = Learned(20000);
+  EXPECT_EQ(sea.BatchSize(1), 1u);
+  EXPECT_EQ(sea.BatchSize(32), 5u);  // 3 ms x 32 threads / 20 ms
+  EXPECT_EQ(sea.TargetInFlight(1, 1024), 2u);
+  EXPECT_EQ(sea.ThreadsNeeded(60, 32), 32u);
+
+  // Zero-cost episodes (1 us, the clock's resolution): full batches, 1024 in hand, one thread.
+  const TaskScheduler cheap = Learned(0);
+  EXPECT_EQ(cheap.BatchSize(1), messages::kMaxBatch);
+  EXPECT_EQ(cheap.TargetInFlight(1, 1024), 1024u);
+  EXPECT_EQ(cheap.ThreadsNeeded(2000, 32), 1u);
+}
+
+TEST(TaskSchedulerTest, CheapWorkGoesToFewWorkersExpensiveWorkToAll) {
+  for (const uint64_t elapsed_us : {1ull, 20000ull}) {
+    Harness h;
+    for (int w = 0; w < 32; ++w) h.scheduler.SetWorker("w" + std::to_string(100 + w), 1, 1024);
+    h.Start(64);
+    h.Dispatch(kT0);  // cost unknown: two singles to each of the 32
+    EXPECT_EQ(h.sent.size(), 64u) << elapsed_us;
+    for (const TaskMessage& m : std::vector<TaskMessage>(h.sent)) {
+      (void)h.scheduler.OnResult(Answer(m, h.base, elapsed_us), kT0);
+    }
+    h.sent.clear();
+    h.Start(2000);
+    h.Dispatch(kT0);
+    std::set<std::string> used;
+    for (const TaskMessage& m : h.sent) used.insert(m.worker_id);
+    if (elapsed_us == 1) {
+      // 2 ms of work needs one thread: the first worker takes 1024 jobs (16 full tasks), the
+      // rest follows as it answers.
+      EXPECT_EQ(used, std::set<std::string>{"w100"});
+      EXPECT_EQ(h.sent.size(), 16u);
+    } else {
+      EXPECT_EQ(used.size(), 32u) << "40 s of work: every worker";
+    }
+    h.RunToCompletion(kT0);
+    EXPECT_EQ(Costs(h.scheduler.TakeResults()), Expected(2000)) << elapsed_us;
+    CheckInvariants(h.scheduler);
+  }
 }
 
 TEST(TaskSchedulerTest, MaxBatchOneSendsSingles) {
