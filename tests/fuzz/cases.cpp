@@ -170,8 +170,12 @@ void ResultCase(const uint8_t* data, size_t size) {
     }
   }
   auto decoded = messages::Decode(r.get());
-  // Give the scheduler's result memory back before the sample's destructor sees the buffer.
-  const auto release = [&] { r->results._buffer = nullptr; r->results._length = 0; };
+  // The buffer is this function's: the sample's destructor must not see it (nor a _maximum the
+  // input chose: Cyclone's free walks that many elements).
+  const auto release = [&] {
+    r->results._buffer = nullptr;
+    r->results._length = r->results._maximum = 0;
+  };
   if (!decoded.ok()) {
     Check(!decoded.status().message().empty());
     scheduler.OnUndecodable(messages::DecodeFailureReason(decoded.status()));
@@ -235,7 +239,7 @@ void WorkerStatusCase(const uint8_t* data, size_t size) {
     Check(!decoded.status().message().empty());
   }
   s->ready_sessions._buffer = nullptr;
-  s->ready_sessions._length = 0;
+  s->ready_sessions._length = s->ready_sessions._maximum = 0;
 }
 
 void TaskCase(const uint8_t* data, size_t size) {
@@ -280,9 +284,9 @@ void TaskCase(const uint8_t* data, size_t size) {
     Check(!decoded.status().message().empty());
   }
   t->jobs._buffer = nullptr;
-  t->jobs._length = 0;
+  t->jobs._length = t->jobs._maximum = 0;
   t->gains._buffer = nullptr;
-  t->gains._length = 0;
+  t->gains._length = t->gains._maximum = 0;
 }
 
 }  // namespace dptune::fuzz
