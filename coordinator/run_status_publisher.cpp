@@ -3,8 +3,11 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <condition_variable>
 #include <filesystem>
 #include <limits>
+#include <mutex>
+#include <thread>
 #include <vector>
 
 #include "common/dds/messages/limits.hpp"
@@ -29,23 +32,43 @@ std::string Hostname() {
 
 }  // namespace
 
+// RUNNING samples: one per iteration, but at most one per kMinInterval. An iteration that comes
+// sooner is held and written by the flusher thread when the interval has passed (unless a newer
+// one replaced it), so a reader's newest sample is never more than kMinInterval behind the run
+// however fast or slow iterations come. Every Write goes through `mutex` (the flusher and the
+// run's thread share `status` and the writer).
 struct RunStatusPublisher::Impl {
+  static constexpr std::chrono::milliseconds kMinInterval{100};
+
   Impl(messages::TopicOf<messages::RunStatusMessage> t, dds::Publisher p,
        messages::RunStatusWriter w, std::function<int()> alive)
       : topic(std::move(t)),
         publisher(std::move(p)),
         writer(std::move(w)),
         workers_alive(std::move(alive)) {}
+  ~Impl() {
+    {
+      std::lock_guard lock(mutex);
+      stopping = true;
+    }
+    wake.notify_all();
+    if (flusher.joinable()) flusher.join();
+  }
 
   messages::TopicOf<messages::RunStatusMessage> topic;
   dds::Publisher publisher;
   messages::RunStatusWriter writer;
   std::function<int()> workers_alive;
   size_t scenarios = 1;
-  bool written = false;  // a RUNNING sample went out
+
+  std::mutex mutex;
+  std::condition_variable wake;
+  bool stopping = false;
+  bool pending = false;  // a RUNNING sample waits for kMinInterval to pass
   std::chrono::steady_clock::time_point last_running_write{};
   // The sample, kept between writes so that Failed/Finished keep the best.
   messages::RunStatusMessage status;
+  std::thread flusher;  // started on the first held sample
 
   void SetProgress(int iteration, int64_t evaluations, int64_t cache_hits, double best_cost,
                    const std::vector<double>& best_gains, double elapsed_s) {
@@ -58,13 +81,39 @@ struct RunStatusPublisher::Impl {
     status.elapsed_s = elapsed_s;
   }
 
+  // On the run's thread only: workers_alive reads the evaluator's registry.
+  void CountWorkers() {
+    status.workers_alive = workers_alive ? static_cast<uint32_t>(workers_alive()) : 0;
+  }
+
+  // Caller holds mutex.
   Status Write(messages::RunState state, const std::string& stop_reason) {
     status.state = state;
     status.stop_reason = stop_reason;
-    status.workers_alive = workers_alive ? static_cast<uint32_t>(workers_alive()) : 0;
     status.updated_unix_ms = UnixMs();
-    written = written || state == messages::RunState::kRunning;
+    pending = false;
+    if (state == messages::RunState::kRunning) last_running_write = std::chrono::steady_clock::now();
     return writer.Write(status);
+  }
+
+  void WriteRunning() {
+    if (Status st = Write(messages::RunState::kRunning, "running"); !st.ok()) {
+      spdlog::warn("run {}: RunStatus: {}", status.run_id, st.message());
+    }
+  }
+
+  void FlushLoop() {
+    std::unique_lock lock(mutex);
+    while (!stopping) {
+      if (!pending) {
+        wake.wait(lock);
+        continue;
+      }
+      const auto due = last_running_write + kMinInterval;
+      if (wake.wait_until(lock, due) == std::cv_status::timeout && pending && !stopping) {
+        WriteRunning();
+      }
+    }
   }
 };
 
@@ -100,24 +149,34 @@ RunStatusPublisher::RunStatusPublisher(std::unique_ptr<Impl> impl) : impl_(std::
 RunStatusPublisher::~RunStatusPublisher() = default;
 
 void RunStatusPublisher::OnIteration(const IterationReport& r) {
+  std::unique_lock lock(impl_->mutex);
   impl_->SetProgress(r.iteration, r.evaluations, r.cache_hits, r.best_cost, r.best_position,
                      r.elapsed_s);
-  if (r.finished) return;  // PublishFinished follows with the stop reason
-  // At most every 100 ms while running: readers see the newest sample at most that old, and a
-  // run of thousands of iterations a second does not write thousands of samples.
-  const auto now = std::chrono::steady_clock::now();
-  if (impl_->written && now - impl_->last_running_write < std::chrono::milliseconds(100)) return;
-  impl_->last_running_write = now;
-  if (Status st = impl_->Write(messages::RunState::kRunning, "running"); !st.ok()) {
-    spdlog::warn("run {}: RunStatus: {}", impl_->status.run_id, st.message());
+  impl_->CountWorkers();
+  if (r.finished) {  // PublishFinished follows with the stop reason
+    impl_->pending = false;
+    return;
   }
+  const auto now = std::chrono::steady_clock::now();
+  if (now - impl_->last_running_write >= Impl::kMinInterval) {
+    impl_->WriteRunning();
+    return;
+  }
+  impl_->pending = true;
+  if (!impl_->flusher.joinable()) impl_->flusher = std::thread([impl = impl_.get()] { impl->FlushLoop(); });
+  lock.unlock();
+  impl_->wake.notify_all();
 }
 
 Status RunStatusPublisher::PublishStarting() {
+  std::lock_guard lock(impl_->mutex);
+  impl_->CountWorkers();
   return impl_->Write(messages::RunState::kStarting, "starting");
 }
 
 Status RunStatusPublisher::PublishFinished(const TuningResult& result) {
+  std::lock_guard lock(impl_->mutex);
+  impl_->CountWorkers();
   impl_->SetProgress(result.iterations, result.evaluations, result.cache_hits, result.best_cost,
                      result.best_position, result.elapsed_s);
   const std::string reason =
@@ -127,10 +186,14 @@ Status RunStatusPublisher::PublishFinished(const TuningResult& result) {
 }
 
 Status RunStatusPublisher::PublishFailed(const std::string& why) {
+  std::lock_guard lock(impl_->mutex);
+  impl_->CountWorkers();
   return impl_->Write(messages::RunState::kFailed, why);
 }
 
 Status RunStatusPublisher::PublishInterrupted() {
+  std::lock_guard lock(impl_->mutex);
+  impl_->CountWorkers();
   return impl_->Write(messages::RunState::kInterrupted, "interrupted");
 }
 

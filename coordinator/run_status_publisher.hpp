@@ -23,8 +23,9 @@ class RunStatusPublisher final : public RunObserver {
       const std::string& results_dir, std::function<int()> workers_alive);
   ~RunStatusPublisher() override;
 
-  /// RUN_RUNNING after an iteration (at most every 100 ms), nothing on the final report
-  /// (PublishFinished or PublishInterrupted follows).
+  /// RUN_RUNNING after an iteration: at most one sample per 100 ms, an iteration that comes
+  /// sooner written when the 100 ms have passed, so readers are never more than 100 ms behind.
+  /// Nothing on the final report (PublishFinished or PublishInterrupted follows).
   void OnIteration(const IterationReport& report) override;
   /// RUN_STARTING with no best yet.
   Status PublishStarting();

@@ -10,4 +10,7 @@ dptune_add_test(coordinator_pareto_run_test SOURCES pareto_run_test.cpp
   LIBS dptune::coordinator nlohmann_json::nlohmann_json GTest::gmock)
 if(DPTUNE_WITH_DDS)
   add_subdirectory(dds)
+  # RunStatusPublisher on a real loopback participant (its flusher thread: label threads too).
+  dptune_add_test(coordinator_run_status_publisher_test SOURCES run_status_publisher_test.cpp
+    LIBS dptune::dds_coordinator LABELS dds threads)
 endif()

@@ -230,6 +230,9 @@ TEST_F(DdsServiceTest, LateJoinerGetsWorkSigtermLeavesCleanlyBestAndStatusAnswer
   ASSERT_TRUE(WaitForIterations(out, 20, coordinator)) << coordinator.Err();
   StartWorker("late");  // joins a running run: gets the RunSpec (transient-local) and tasks
   ASSERT_TRUE(WaitForIterations(out, 60, coordinator)) << coordinator.Err();
+  // RunStatus trails the run by at most 100 ms (one sample per 100 ms, the newest flushed when
+  // they have passed): past that, every reader sees iteration 60 or later.
+  std::this_thread::sleep_for(150ms);
 
   // `dptune best` and `dptune status` from other processes while the run goes on.
   const CliResult best = RunDptune("best --json --timeout 20 --run-id " + run_id);
