@@ -16,6 +16,7 @@
 #include "common/dds/config.hpp"
 #include "common/dds/messages/run_status.hpp"
 #include "common/dds/qos.hpp"
+#include "tests/support/must.hpp"
 
 namespace dptune {
 namespace {
@@ -25,14 +26,7 @@ using namespace std::chrono_literals;
 // Discovery and delivery on loopback take milliseconds; this is only the give-up bound.
 constexpr auto kPatience = 10s;
 
-template <typename T>
-T Must(Expected<T> e) {
-  if (!e.ok()) {
-    ADD_FAILURE() << e.status().message();
-    std::abort();
-  }
-  return std::move(e).value();
-}
+using testing::Must;
 
 RunSetup TwoGainSetup() {
   auto config = ParseConfigText(R"(

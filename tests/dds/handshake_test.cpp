@@ -28,18 +28,12 @@
 #include "common/dds/qos.hpp"
 #include "common/dds/waitset.hpp"
 #include "tests/dds/process_harness.hpp"
+#include "tests/support/must.hpp"
 
 namespace dptune::testing::harness {
 namespace {
 
-template <typename T>
-T Must(Expected<T> e) {
-  if (!e.ok()) {
-    ADD_FAILURE() << e.status().message();
-    std::abort();
-  }
-  return std::move(e).value();
-}
+using ::dptune::testing::Must;
 
 /// A worker in this process, on its own participant: WorkerStatus (1 thread, 2 slots), a Task
 /// reader in its partition, the RunSpec reader (for the session), a Result writer (its name as
