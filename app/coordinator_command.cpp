@@ -243,7 +243,7 @@ void AddCoordinatorCommand(CLI::App& app, Action& run) {
   CLI::App* cmd = app.add_subcommand(
       "coordinator",
       "Run the optimisation with the workers on the DDS domain (`dptune worker`): publishes the "
-      "run's spec, sends each candidate to a worker, writes the same results directory as "
+      "run's spec, sends the candidates to the workers in batches, writes the same results directory as "
       "`dptune run --in-process` plus dds_stats.json.");
   AddTuningOptions(*cmd, p->run);
   AddDomainOption(*cmd, p->run.domain);
@@ -251,7 +251,7 @@ void AddCoordinatorCommand(CLI::App& app, Action& run) {
       ->check(CLI::Range(0, 4096))
       ->capture_default_str();
   cmd->add_option("--max-attempts", p->max_attempts,
-                  "Issues of one task (re-issues included) before the run fails")
+                  "Issues of one job (a candidate in one scenario; re-issues included) before the run fails")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
   cmd->add_option("--task-timeout", p->task_timeout_s,

@@ -25,7 +25,7 @@ struct RunCommandOptions {
   int domain = 0;
 };
 
-/// -c, --seed, -o, --run-id, --resume, --quiet, --domain.
+/// -c, --seed, -o, --run-id, --resume, --quiet (--domain: AddDomainOption).
 void AddTuningOptions(CLI::App& cmd, RunCommandOptions& o);
 
 /// The configuration a command loads: -c; without it, for --resume DIR the run's own

@@ -60,7 +60,8 @@ int RunStatusCommand(const StatusCommandOptions& o) {
                               {"threads", w.threads},
                               {"slots", w.slots},
                               {"busy", w.busy},
-                              {"tasks_done", w.jobs_done},
+                              {"jobs_done", w.jobs_done},
+                              {"tasks_done", w.jobs_done},  // its protocol-1 name, kept for scripts
                               {"state", messages::ToString(w.state)}});
     }
     std::printf("%s\n", j.dump(2).c_str());

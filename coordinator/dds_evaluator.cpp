@@ -30,7 +30,7 @@ constexpr intptr_t kResultToken = 1;
 constexpr intptr_t kWorkerToken = 2;
 /// The Task writer's history per instance (run, worker): at least the scheduler's open tasks per
 /// worker, so that KEEP_LAST never replaces a task the worker has not acknowledged.
-constexpr int kTasksPerWorker = 16;
+constexpr int kTasksPerWorker = dds::kTaskDepth;  // open tasks per worker = the writer depth
 
 int64_t UnixMs() {
   return std::chrono::duration_cast<std::chrono::milliseconds>(

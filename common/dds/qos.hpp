@@ -56,7 +56,7 @@ inline constexpr size_t kMaxUserData = 256;
 Status WithUserData(Qos& qos, std::string_view bytes);
 
 /// The USER_DATA of a coordinator's Task writers and Result reader (the handshake, docs/dds.md
-/// "Assignment"): its session as exactly 16 lowercase hex digits (most significant first), e.g.
+/// "Handshake"): its session as exactly 16 lowercase hex digits (most significant first), e.g.
 /// "00c0ffee00c0ffee". Text rather than 8 raw bytes: no byte order to agree on, and readable in
 /// Cyclone's traces.
 std::string SessionUserData(uint64_t session);
@@ -66,9 +66,12 @@ Expected<uint64_t> ParseSessionUserData(std::string_view bytes);
 
 /// Longest a reliable write may block before it returns kTimeout.
 inline constexpr std::chrono::milliseconds kMaxBlocking{100};
-/// Default history depth per task instance (the key is run id + task id, so one instance is one
-/// task; depth > 1 only matters if a task is re-issued to the same worker before it is acked).
-inline constexpr int32_t kTaskDepth = 4;
+/// History depth of the Task and Result writers. Their key is (run id, worker id): one instance
+/// holds every open task of a worker (and every unacknowledged result of a run on a worker), so
+/// the depth is also the coordinator's limit of open tasks per worker
+/// (TaskScheduler::Options::max_tasks_per_worker): keep-last then never replaces a task or a
+/// result before the reader has it.
+inline constexpr int32_t kTaskDepth = 16;
 /// WorkerStatus liveliness lease: loss seen in 0.23-0.91 s (DDS-NOTES.md). Workers should rewrite
 /// their status every lease/2 so a resumed (SIGSTOPped) worker becomes alive again.
 inline constexpr std::chrono::milliseconds kWorkerLease{1000};

@@ -1,4 +1,4 @@
-// The session handshake (docs/dds.md, "Assignment"): the coordinator sends a task to a worker
+// The session handshake (docs/dds.md, "Handshake"): the coordinator sends a task to a worker
 // only when its Task writer has matched a reader, the worker's WorkerStatus lists the
 // coordinator's session in ready_sessions (the worker's Task reader has matched the writer, whose
 // QoS user_data carries the session, and the worker's Result writer has matched the coordinator's

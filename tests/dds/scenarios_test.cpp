@@ -1,4 +1,4 @@
-// Multi-scenario runs over DDS: each (candidate, scenario) is its own task, and the result equals
+// Multi-scenario runs over DDS: each (candidate, scenario) is its own job, and the result equals
 // the in-process run's, bit for bit.
 #include <filesystem>
 #include <fstream>
@@ -64,7 +64,7 @@ TEST(DdsScenariosTest, EachScenarioIsATaskAndTheResultMatchesInProcess) {
   EXPECT_EQ(a["gains"], b["gains"]);
   EXPECT_EQ(b["scenarios"].size(), 3u);
   EXPECT_EQ(Core(dir + "/local/evaluations.csv"), Core(dir + "/dds/evaluations.csv"));
-  // Three tasks per candidate went out (cache misses only: the cache sits in front of DDS).
+  // Three jobs per candidate went out (cache misses only: the cache sits in front of DDS).
   const auto stats = nlohmann::json::parse(Slurp(dir + "/dds/dds_stats.json"));
   EXPECT_EQ(stats["results_accepted"].get<int64_t>(), b["simulated"].get<int64_t>());
   EXPECT_EQ(b["episodes"].get<int64_t>(), 3 * b["evaluations"].get<int64_t>());

@@ -39,7 +39,7 @@ constexpr auto kLeaveQuiet = 300ms;
 constexpr auto kLeaveMax = 60s;
 /// The Result writer's history per instance (run, worker): at least the coordinator's open tasks
 /// per worker (coordinator/dds_evaluator.cpp), so KEEP_LAST never replaces an unacknowledged one.
-constexpr int kResultDepth = 16;
+constexpr int kResultDepth = dds::kTaskDepth;  // as many as the coordinator has open
 
 int64_t UnixMs() {
   return std::chrono::duration_cast<std::chrono::milliseconds>(
