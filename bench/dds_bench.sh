@@ -80,7 +80,10 @@ capacity_run() {  # n config tag out
   sleep 3
   /usr/bin/time -f "%U %S %M" -o "$WORK/time.txt" "$DPTUNE" --log-level warn coordinator -q \
     -c "$cfg" -o "$out" --min-workers "$n" --run-id "bench-$n-$RANDOM" > /dev/null
-  kill -TERM "${pids[@]}"; wait "${pids[@]}" || true
+  # The pids are GNU time's: SIGTERM goes to the workers under them (time would die of it and
+  # leave the workers running), then time reports when its worker has left.
+  for w in "${pids[@]}"; do pkill -TERM -P "$w" || true; done
+  wait "${pids[@]}" || true
   unset CYCLONEDDS_URI
   read -r user sys rss < "$WORK/time.txt"
   local workers_cpu

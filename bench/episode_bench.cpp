@@ -2,6 +2,10 @@
 // of work of every PSO evaluation.
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
+#include <string>
+
+#include "common/config.hpp"
 #include "worker/sim/episode.hpp"
 
 namespace {
@@ -46,6 +50,62 @@ void BM_PaperEpisodeWithTrajectory(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(RunEpisode(spec, options).ise);
 }
 BENCHMARK(BM_PaperEpisodeWithTrajectory)->Unit(benchmark::kMillisecond);
+
+// configs/sea-states.textproto's cases ("calm", "sea3", "sea4"): the episodes a robust tuning
+// runs. "Direct" evaluates b(t) as the sum of its sines at every right-hand side (as before the
+// disturbance tables), the others look it up in the table ToEpisodeSpec builds.
+dptune::sim::EpisodeSpec SeaStatesCase(const std::string& name, bool direct) {
+  const std::string path = std::string(DPTUNE_SOURCE_DIR) + "/configs/sea-states.textproto";
+  auto config = dptune::LoadConfigFile(path);
+  if (!config.ok()) std::abort();
+  auto scenarios = dptune::ToScenarios(*config, path);
+  if (!scenarios.ok()) std::abort();
+  for (auto& s : *scenarios) {
+    if (s.name != name) continue;
+    if (direct) {
+      for (auto& phase : s.episode.disturbance.phases) phase.sampled = nullptr;
+    }
+    return s.episode;
+  }
+  std::abort();
+}
+
+void RunCase(benchmark::State& state, const dptune::sim::EpisodeSpec& spec) {
+  int64_t rhs = 0, steps = 0;
+  for (auto _ : state) {
+    const auto result = RunEpisode(spec);
+    benchmark::DoNotOptimize(result.ise);
+    rhs = result.rhs_evaluations;
+    steps = result.steps;
+  }
+  state.counters["rhs_evaluations"] = static_cast<double>(rhs);
+  state.counters["steps"] = static_cast<double>(steps);
+  state.counters["ns_per_rhs"] = benchmark::Counter(
+      static_cast<double>(rhs) * static_cast<double>(state.iterations()),
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+void BM_SeaStatesCalm(benchmark::State& state) { RunCase(state, SeaStatesCase("calm", false)); }
+BENCHMARK(BM_SeaStatesCalm)->Unit(benchmark::kMicrosecond);
+void BM_SeaStatesSea3(benchmark::State& state) { RunCase(state, SeaStatesCase("sea3", false)); }
+BENCHMARK(BM_SeaStatesSea3)->Unit(benchmark::kMicrosecond);
+void BM_SeaStatesSea4(benchmark::State& state) { RunCase(state, SeaStatesCase("sea4", false)); }
+BENCHMARK(BM_SeaStatesSea4)->Unit(benchmark::kMicrosecond);
+void BM_SeaStatesSea4Direct(benchmark::State& state) {
+  RunCase(state, SeaStatesCase("sea4", true));
+}
+BENCHMARK(BM_SeaStatesSea4Direct)->Unit(benchmark::kMicrosecond);
+
+// Building the sea4 case's table (once per scenario and process).
+void BM_SeaStatesSea4TableBuild(benchmark::State& state) {
+  const dptune::sim::EpisodeSpec spec = SeaStatesCase("sea4", true);
+  for (auto _ : state) {
+    dptune::sim::Disturbance d = spec.disturbance;
+    d.Sample(spec.scenario.t_final_s);
+    benchmark::DoNotOptimize(d.phases[0].sampled.get());
+  }
+}
+BENCHMARK(BM_SeaStatesSea4TableBuild)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

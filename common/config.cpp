@@ -356,6 +356,10 @@ Expected<sim::EpisodeSpec> ToEpisodeSpec(const pb::RunConfig& config, const std:
       ConvertIntegrator(config.integrator(), spec.scenario.t_final_s, check, spec.integrator));
   spec.cost.wrap_heading = config.cost().wrap_heading();
   DPTUNE_RETURN_IF_ERROR(ConvertThrusters(config.thrusters(), check, spec.thrusters));
+  // Sinusoidal disturbances (sea states) as tables, once per spec: every episode of the spec,
+  // on every thread and worker, then looks b(t) up instead of summing its sines
+  // (worker/sim/disturbance.hpp; docs/sea-states.md, "Cost").
+  spec.disturbance.Sample(spec.scenario.t_final_s);
   return spec;
 }
 

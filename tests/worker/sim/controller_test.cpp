@@ -140,7 +140,7 @@ TEST(ControllerTest, IntegralActionRejectsConstantDisturbance) {
   EpisodeSpec spec;
   spec.scenario.initial_q = {0, 0, 0};
   spec.scenario.t_final_s = 6000;
-  spec.disturbance.phases.push_back({0.0, Vec3(0.002, -0.001, 0.0005), {}});
+  spec.disturbance.phases.push_back({0.0, Vec3(0.002, -0.001, 0.0005), {}, nullptr});
   EpisodeOptions options;
   options.record_trajectory = true;
   options.sample_interval_s = 10;
@@ -164,7 +164,7 @@ TEST(ControllerTest, WithoutIntegralActionAnOffsetRemains) {
   spec.scenario.initial_q = {0, 0, 0};
   spec.scenario.t_final_s = 4000;
   const Vec3 b(0.002, -0.001, 0.0);
-  spec.disturbance.phases.push_back({0.0, b, {}});
+  spec.disturbance.phases.push_back({0.0, b, {}, nullptr});
   EpisodeOptions options;
   options.record_trajectory = true;
   options.sample_interval_s = 10;

@@ -58,8 +58,8 @@ TEST(EpisodeTest, StepChangeOfDisturbance) {
   EpisodeSpec spec;
   spec.scenario.initial_q = {0, 0, 0};
   spec.scenario.t_final_s = 6000;
-  spec.disturbance.phases.push_back({0.0, Vec3(0.001, 0.0, 0.0), {}});
-  DisturbancePhase stronger{3000.0, Vec3(0.003, -0.002, 0.0005), {}};
+  spec.disturbance.phases.push_back({0.0, Vec3(0.001, 0.0, 0.0), {}, nullptr});
+  DisturbancePhase stronger{3000.0, Vec3(0.003, -0.002, 0.0005), {}, nullptr};
   stronger.sinusoids.push_back({1, 0.0005, 0.002, 0.3});
   spec.disturbance.phases.push_back(stronger);
   EpisodeOptions options;
@@ -93,7 +93,7 @@ TEST(EpisodeTest, AbsurdGainsGiveStatusNotCrash) {
 
 TEST(EpisodeTest, DestabilisingDisturbanceIsDiverged) {
   EpisodeSpec spec;
-  spec.disturbance.phases.push_back({0.0, Vec3(1e7, 0, 0), {}});
+  spec.disturbance.phases.push_back({0.0, Vec3(1e7, 0, 0), {}, nullptr});
   const EpisodeResult r = RunEpisode(spec);
   EXPECT_EQ(r.status, EpisodeStatus::kDiverged);
   EXPECT_TRUE(std::isinf(r.cost()));
