@@ -10,7 +10,8 @@
 #   (b) coordinator capacity with zero-cost episodes (`worker --fake-episode-us 0`): 1..32 worker
 #       processes, 60 iterations x 2000 particles; the coordinator's CPU per evaluation; its peak
 #       RSS on a 40,000-evaluation run.
-# Usage: bench/dds_bench.sh [path/to/dptune] [a|a5|b|all]   (REPEAT=n, default 3)
+# Usage: bench/dds_bench.sh [path/to/dptune] [a|a5|b|cpu|all]   (REPEAT=n, default 3; cpu: only
+# the CPU per evaluation and the peak RSS of (b))
 set -euo pipefail
 DPTUNE=$(realpath "${1:-build/bin/dptune}")
 WHAT=${2:-all}
@@ -24,8 +25,9 @@ steady() {  # DIR: steady-state evaluations/s from history.csv
 import csv, sys
 rows = list(csv.DictReader(open(sys.argv[1] + "/history.csv")))
 a, b = rows[0], rows[-1]
-print("%.0f" % ((int(b["evaluations"]) - int(a["evaluations"])) /
-                (float(b["elapsed_s"]) - float(a["elapsed_s"]))))
+span = float(b["elapsed_s"]) - float(a["elapsed_s"])
+# A one-iteration run (the CPU baseline) has no steady state: 0.
+print("%.0f" % ((int(b["evaluations"]) - int(a["evaluations"])) / span if span > 0 else 0))
 EOF
 }
 summary() {  # values...: "median (min-max)"
@@ -111,6 +113,9 @@ if [ "$WHAT" = b ] || [ "$WHAT" = all ]; then
     done
     echo "$n workers: $(summary "${rates[@]}") evaluations/s"
   done
+fi
+if [ "$WHAT" = b ] || [ "$WHAT" = cpu ] || [ "$WHAT" = all ]; then
+  B=$(config 60 2000)
   echo "## CPU per evaluation (2 workers): (CPU of 60 iterations - CPU of 1) / evaluations"
   ONE=$(config 1 2000)
   per=() per_w=()
