@@ -29,7 +29,8 @@ Vec3 Disturbance::At(double t) const {
 }
 
 std::optional<SampledSinusoids> SampledSinusoids::Build(const DisturbancePhase& phase, double t0,
-                                                        double t1, double relative_tolerance) {
+                                                        double t1, double relative_tolerance,
+                                                        double max_work) {
   if (phase.sinusoids.empty() || !(t1 > t0)) return std::nullopt;
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
   Vec3 amplitude_sum = Vec3::Zero(), fourth_moment = Vec3::Zero();
@@ -72,9 +73,8 @@ std::optional<SampledSinusoids> SampledSinusoids::Build(const DisturbancePhase& 
     }
     groups.back().amplitude[s.axis] += s.amplitude;
   }
-  if (static_cast<double>(nodes) * static_cast<double>(groups.size()) > kMaxWork) {
-    return std::nullopt;
-  }
+  table.work_ = static_cast<double>(nodes) * static_cast<double>(groups.size());
+  if (table.work_ > max_work) return std::nullopt;
   table.nodes_.assign(static_cast<size_t>(6 * nodes), 0.0);
   // Each phasor z_k = exp(i (w t_k + phi)) advances by exp(i w h) per node; every 64 nodes it is
   // recomputed directly, so rounding cannot accumulate.
@@ -99,13 +99,20 @@ std::optional<SampledSinusoids> SampledSinusoids::Build(const DisturbancePhase& 
 }
 
 void Disturbance::Sample(double t_final, double relative_tolerance) {
+  // Budgets over all phases: a config of many phases can take neither the memory nor the time.
+  int64_t intervals = 0;
+  double work_left = SampledSinusoids::kMaxWork;
   for (size_t i = 0; i < phases.size(); ++i) {
     DisturbancePhase& phase = phases[i];
+    phase.sampled = nullptr;
     const double t0 = phase.start_time_s;
     const double t1 =
         i + 1 < phases.size() ? std::min(t_final, phases[i + 1].start_time_s) : t_final;
-    auto table = SampledSinusoids::Build(phase, t0, t1, relative_tolerance);
-    phase.sampled = table ? std::make_shared<const SampledSinusoids>(std::move(*table)) : nullptr;
+    auto table = SampledSinusoids::Build(phase, t0, t1, relative_tolerance, work_left);
+    if (!table || intervals + table->intervals() > kMaxSampledIntervals) continue;
+    intervals += table->intervals();
+    work_left -= table->work();
+    phase.sampled = std::make_shared<const SampledSinusoids>(std::move(*table));
   }
 }
 

@@ -43,7 +43,7 @@ class SampledSinusoids {
   /// kMaxIntervals intervals or kMaxWork. Preconditions: finite t0, t1, amplitudes and frequencies.
   static std::optional<SampledSinusoids> Build(
       const DisturbancePhase& phase, double t0, double t1,
-      double relative_tolerance = kDefaultRelativeTolerance);
+      double relative_tolerance = kDefaultRelativeTolerance, double max_work = kMaxWork);
 
   bool Covers(double t) const { return t >= t0_ && t <= t1_; }
   /// The interpolated sum at t. Precondition: Covers(t).
@@ -64,6 +64,8 @@ class SampledSinusoids {
   }
   double step() const { return step_; }
   int64_t intervals() const { return intervals_; }
+  /// Phasor steps it took to build (nodes x distinct (frequency, phase) pairs).
+  double work() const { return work_; }
   /// The a-priori bound h^4 / 384 * sum_i |a_i| w_i^4, per axis.
   const Vec3& error_bound() const { return error_bound_; }
 
@@ -71,6 +73,7 @@ class SampledSinusoids {
   SampledSinusoids() = default;
   double t0_ = 0.0, t1_ = 0.0, step_ = 0.0, inverse_step_ = 0.0;
   int64_t intervals_ = 0;
+  double work_ = 0.0;
   Vec3 error_bound_ = Vec3::Zero();
   std::vector<double> nodes_;  // 6 per node
 };
@@ -102,6 +105,9 @@ struct Disturbance {
   }
   /// b(t) of one phase as the sum of its sinusoids (one sin per component).
   static Vec3 EvaluateDirect(const DisturbancePhase& phase, double t);
+  /// Most intervals of all phases' tables together (48 MB), and kMaxWork phasor steps to build
+  /// them all; phases beyond either are evaluated directly.
+  static constexpr int64_t kMaxSampledIntervals = int64_t{1} << 20;
   /// Builds every phase's table over the time it is active up to t_final (phase i: from its
   /// start to the next phase's start). Phase boundaries stay exact: each table ends there.
   void Sample(double t_final,

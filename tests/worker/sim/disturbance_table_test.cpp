@@ -91,6 +91,31 @@ TEST(DisturbanceTableTest, EachPhaseHasItsOwnTableEndingAtTheNextStart) {
             1e-9);
 }
 
+// A config of many long sea-state phases: the tables of all phases together stay within the
+// memory and build-time budgets; the phases beyond them are evaluated directly (and exactly).
+TEST(DisturbanceTableTest, ManyPhasesStayWithinTheBudgets) {
+  Disturbance d;
+  for (int i = 0; i < 64; ++i) d.phases.push_back(SeaStatePhase(4, i + 1, 1500.0 * i));
+  d.Sample(1500.0 * 64);
+  int64_t intervals = 0;
+  double work = 0.0;
+  int direct = 0;
+  for (const DisturbancePhase& phase : d.phases) {
+    if (phase.sampled == nullptr) {
+      ++direct;
+      EXPECT_EQ(Disturbance::Evaluate(phase, phase.start_time_s + 10.0),
+                Disturbance::EvaluateDirect(phase, phase.start_time_s + 10.0));
+      continue;
+    }
+    intervals += phase.sampled->intervals();
+    work += phase.sampled->work();
+  }
+  EXPECT_LE(intervals, Disturbance::kMaxSampledIntervals);
+  EXPECT_LE(work, SampledSinusoids::kMaxWork);
+  EXPECT_GT(direct, 0);
+  EXPECT_LT(direct, 64);  // the first phases do get tables
+}
+
 TEST(DisturbanceTableTest, PhasesWithoutSinusoidsGetNoTable) {
   Disturbance d;
   DisturbancePhase constant;
