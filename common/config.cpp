@@ -10,6 +10,7 @@
 #include <google/protobuf/text_format.h>
 
 #include "common/check.hpp"
+#include "common/hash.hpp"
 #include "worker/sim/gains.hpp"
 #include "worker/sim/sea_state.hpp"
 
@@ -518,13 +519,7 @@ Status ApplyGainAssignments(std::string_view text, sim::ControllerGains& gains) 
 }
 
 uint64_t ConfigHash(const pb::RunConfig& config) {
-  const std::string bytes = config.SerializeAsString();
-  uint64_t hash = 14695981039346656037ull;
-  for (unsigned char ch : bytes) {
-    hash ^= ch;
-    hash *= 1099511628211ull;
-  }
-  return hash;
+  return Fnv1a64(config.SerializeAsString());
 }
 
 }  // namespace dptune

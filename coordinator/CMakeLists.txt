@@ -2,13 +2,14 @@ add_subdirectory(pso)
 
 # The tuning run: evaluators (in-process, cache), the run loop, checkpoints, results.
 add_library(dptune_coordinator STATIC
-  run_setup.cpp objectives.cpp scoring.cpp local_evaluator.cpp caching_evaluator.cpp tuning_run.cpp)
+  run_setup.cpp objectives.cpp scoring.cpp local_evaluator.cpp caching_evaluator.cpp tuning_run.cpp
+  checkpoint_file.cpp)
 target_include_directories(dptune_coordinator PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dptune_coordinator
   PUBLIC dptune::pso dptune::episode dptune::common dptune::checkpoint_proto Threads::Threads
   PRIVATE dptune_warnings)
 add_library(dptune::coordinator ALIAS dptune_coordinator)
-dptune_fuzz_instrument(dptune_coordinator)  # config_fuzz (run set-up)
+dptune_fuzz_instrument(dptune_coordinator)  # config_fuzz (run set-up), checkpoint_fuzz (loader)
 
 # The DDS side of the coordinator: DdsEvaluator (tasks to workers, re-issue, validation) and the
 # RunStatus publisher.

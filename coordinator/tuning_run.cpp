@@ -21,6 +21,7 @@
 #include "common/files.hpp"
 #include "common/logging.hpp"
 #include "coordinator/caching_evaluator.hpp"
+#include "coordinator/checkpoint_file.hpp"
 #include "coordinator/pso/swarm_state_proto.hpp"
 #include "coordinator/scoring.hpp"
 #include "worker/episode_summary.hpp"
@@ -127,6 +128,7 @@ pb::Checkpoint MakeCheckpoint(const std::string& run_id, const RunSetup& setup,
   checkpoint.set_cache_hits(cache_hits);
   checkpoint.set_elapsed_s(elapsed_s);
   checkpoint.set_written_by("dptune 0.1.0");
+  checkpoint.set_format(kCheckpointFormat);
   return checkpoint;
 }
 
@@ -135,7 +137,7 @@ Status WriteCheckpoint(const std::string& path, const pb::Checkpoint& checkpoint
   google::protobuf::TextFormat::Printer printer;
   printer.SetDefaultFieldValuePrinter(new ShortestDoublePrinter());
   if (!printer.PrintToString(checkpoint, &text)) return Internal("cannot print checkpoint");
-  return WriteFileAtomically(path, text);
+  return WriteFileAtomically(path, SealCheckpoint(std::move(text)));
 }
 
 // The files of one iteration, written by the background writer in this order (a crash leaves
@@ -319,10 +321,11 @@ Status RefusedIn(const std::string& path, const Status& status) {
 // with its iterations), it is of this run's kind (single- or multi-objective), it belongs to this
 // config, and the swarm restores. Otherwise InvalidArgument (exit 2) naming the file and what is
 // wrong: a refused checkpoint is never half-used.
-Expected<SwarmStart> RestoreCheckpoint(const std::string& dir, const RunSetup& setup) {
-  const std::string path = (std::filesystem::path(dir) / "checkpoint.pb").string();
-  auto text = ReadFile(path);
-  if (!text.ok()) return InvalidArgument(path + ": no checkpoint to resume from");
+Expected<SwarmStart> RestoreCheckpointFile(std::string_view file, const std::string& path,
+                                           const RunSetup& setup) {
+  // The seal first: a changed digit parses, but it does not hash the same.
+  auto text = UnsealCheckpoint(file, path);
+  if (!text.ok()) return text.status();
   SwarmStart restored;
   pb::Checkpoint& checkpoint = restored.checkpoint;
   google::protobuf::TextFormat::Parser parser;
@@ -331,10 +334,15 @@ Expected<SwarmStart> RestoreCheckpoint(const std::string& dir, const RunSetup& s
     void AddError(int, google::protobuf::io::ColumnNumber, const std::string&) override {}
   } silent;
   parser.RecordErrorsTo(&silent);
-  if (!parser.ParseFromString(*text, &checkpoint) ||
+  if (!parser.ParseFromString(std::string(*text), &checkpoint) ||
       checkpoint.state_case() == pb::Checkpoint::STATE_NOT_SET || checkpoint.written_by().empty()) {
     return InvalidArgument(path + ": corrupt or truncated checkpoint (not a complete "
                            "dptune.pb.Checkpoint); refusing to resume from it");
+  }
+  if (checkpoint.format() != kCheckpointFormat) {
+    return InvalidArgument(path + ": checkpoint of format " + std::to_string(checkpoint.format()) +
+                           " (this dptune reads " + std::to_string(kCheckpointFormat) +
+                           "); refusing to resume from it");
   }
   const bool multi_objective = checkpoint.has_mopso();
   if (multi_objective != setup.multi_objective()) {
@@ -377,6 +385,13 @@ Expected<SwarmStart> RestoreCheckpoint(const std::string& dir, const RunSetup& s
                            "resume from it");
   }
   return restored;
+}
+
+Expected<SwarmStart> RestoreCheckpoint(const std::string& dir, const RunSetup& setup) {
+  const std::string path = (std::filesystem::path(dir) / "checkpoint.pb").string();
+  auto file = ReadFile(path);
+  if (!file.ok()) return InvalidArgument(path + ": no checkpoint to resume from");
+  return RestoreCheckpointFile(*file, path, setup);
 }
 
 // The counters a run continues from: zero for a fresh run, the checkpoint's after a resume.
@@ -440,6 +455,13 @@ Status StartResultsFiles(const fs::path& dir, const RunSetup& setup, const Swarm
 }
 
 }  // namespace
+
+Expected<pb::Checkpoint> CheckCheckpointFile(std::string_view file, const std::string& path,
+                                             const RunSetup& setup) {
+  auto restored = RestoreCheckpointFile(file, path, setup);
+  if (!restored.ok()) return restored.status();
+  return std::move(restored->checkpoint);
+}
 
 Expected<pb::Checkpoint> LoadCheckpoint(const std::string& dir, const RunSetup& setup) {
   auto restored = RestoreCheckpoint(dir, setup);

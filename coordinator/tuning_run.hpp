@@ -81,6 +81,9 @@ struct TuningRunOptions {
 /// checkpoint is never half-used. (RunTuning's resume, of both kinds, and `coordinator --resume`
 /// use it.)
 Expected<pb::Checkpoint> LoadCheckpoint(const std::string& dir, const RunSetup& setup);
+/// The same checks on the bytes of a checkpoint file (path only names it in messages).
+Expected<pb::Checkpoint> CheckCheckpointFile(std::string_view file, const std::string& path,
+                                             const RunSetup& setup);
 
 /// A fresh run id: "YYYYMMDD-HHMMSS-xxxx" (UTC, 4 random hex digits).
 std::string NewRunId();

@@ -7,3 +7,4 @@ target_link_libraries(dptune_pso
   PUBLIC dptune_pso_proto
   PRIVATE dptune_warnings)
 add_library(dptune::pso ALIAS dptune_pso)
+dptune_fuzz_instrument(dptune_pso)  # checkpoint_fuzz (state checks, restore)

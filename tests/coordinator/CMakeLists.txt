@@ -4,6 +4,8 @@ dptune_add_test(coordinator_tuning_run_test SOURCES tuning_run_test.cpp
 dptune_add_test(coordinator_caching_evaluator_test SOURCES caching_evaluator_test.cpp
   LIBS dptune::coordinator)
 dptune_add_test(coordinator_scoring_test SOURCES scoring_test.cpp LIBS dptune::coordinator)
+dptune_add_test(coordinator_checkpoint_file_test SOURCES checkpoint_file_test.cpp
+  LIBS dptune::coordinator GTest::gmock)
 dptune_add_test(coordinator_scenarios_test SOURCES scenarios_test.cpp
   LIBS dptune::coordinator GTest::gmock)
 dptune_add_test(coordinator_pareto_run_test SOURCES pareto_run_test.cpp

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/files.hpp"
+#include "coordinator/checkpoint_file.hpp"
 #include "coordinator/local_evaluator.hpp"
 #include "coordinator/pso/pareto.hpp"
 #include "coordinator/tuning_run.hpp"
@@ -125,12 +126,14 @@ nlohmann::json BestWithoutTime(const std::string& dir) {
   return best;
 }
 
-// checkpoint.pb without its elapsed_s line.
+// checkpoint.pb without its elapsed_s line and its seal (a hash of the content, time included).
 std::string CheckpointWithoutTime(const std::string& dir) {
   std::stringstream in(Slurp(dir + "/checkpoint.pb"));
   std::string line, out;
   while (std::getline(in, line)) {
-    if (line.rfind("elapsed_s:", 0) != 0) out += line + "\n";
+    if (line.rfind("elapsed_s:", 0) != 0 && line.rfind("# dptune checkpoint", 0) != 0) {
+      out += line + "\n";
+    }
   }
   return out;
 }
@@ -271,12 +274,24 @@ TEST(ParetoRunTest, ResumeRefusesABrokenMopsoCheckpoint) {
   r = RunMo(setup, dir, true);
   ASSERT_FALSE(r.ok());
   EXPECT_THAT(r.status().message(), ::testing::HasSubstr(path + ": corrupt or truncated checkpoint"));
-  // Complete, but the archive is not the swarm's: the restore's refusal names the file.
+  // An edit, however small, breaks the seal.
   std::string shrunk = text;
   const size_t count = shrunk.find("archive_count: ");
   ASSERT_NE(count, std::string::npos);
   shrunk.replace(count, std::string("archive_count: ").size(), "archive_count: 9");
   ASSERT_TRUE(WriteFileAtomically(path, shrunk).ok());
+  r = RunMo(setup, dir, true);
+  ASSERT_FALSE(r.ok());
+  EXPECT_THAT(r.status().message(), ::testing::HasSubstr(path + ": corrupt or truncated checkpoint"));
+  EXPECT_THAT(r.status().message(), ::testing::HasSubstr("checksum mismatch"));
+  // The same edit, sealed again (as if the file had been written that way): complete, but the
+  // archive is not the swarm's, and the restore's refusal names the file.
+  auto body = UnsealCheckpoint(text, path);
+  ASSERT_TRUE(body.ok()) << body.status().message();
+  std::string resealed(*body);
+  resealed.replace(resealed.find("archive_count: "), std::string("archive_count: ").size(),
+                   "archive_count: 9");
+  ASSERT_TRUE(WriteFileAtomically(path, SealCheckpoint(resealed)).ok());
   r = RunMo(setup, dir, true);
   ASSERT_FALSE(r.ok());
   EXPECT_THAT(r.status().message(), ::testing::HasSubstr(path));

@@ -13,7 +13,7 @@ add_dependencies(dds_scenarios_test dptune)
 
 # Coordinator crash (kill -9), SIGINT/SIGTERM and --resume; refused checkpoints (label dds).
 dptune_add_test(dds_resume_test SOURCES resume_test.cpp ../app/cli_runner.cpp
-  LIBS dptune::dds_messages nlohmann_json::nlohmann_json LABELS dds)
+  LIBS dptune::dds_messages dptune::coordinator nlohmann_json::nlohmann_json LABELS dds)
 target_compile_definitions(dds_resume_test PRIVATE DPTUNE_BIN="$<TARGET_FILE:dptune>"
   DPTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(dds_resume_test dptune)

@@ -10,6 +10,7 @@
 //  - kill -9 of a multi-objective (MOPSO) run: --resume gives its pareto.csv byte for byte.
 #include <map>
 
+#include "coordinator/checkpoint_file.hpp"
 #include "tests/dds/process_harness.hpp"
 
 namespace dptune::testing {
@@ -205,7 +206,23 @@ TEST_F(ResumeTest, ForeignCorruptOrTruncatedCheckpointIsRefusedAndLeavesTheDirec
   // Whole but inconsistent: an evaluation count that does not match the iterations.
   std::string altered = checkpoint;
   altered.replace(evaluations, 14, "\nevaluations: 9");
-  with_checkpoint(altered, "corrupt checkpoint", "altered evaluation count");
+  with_checkpoint(altered, "checksum mismatch", "altered evaluation count");
+  // One digit of the random engine's state changed: it parses, and would resume with exit 0
+  // and another result, but for the seal.
+  const size_t rng = checkpoint.find("rng_state: \"");
+  ASSERT_NE(rng, std::string::npos);
+  std::string flipped = checkpoint;
+  const size_t digit = flipped.find_first_of("0123456789", rng + 12);
+  ASSERT_NE(digit, std::string::npos);
+  flipped[digit] = flipped[digit] == '7' ? '8' : '7';
+  with_checkpoint(flipped, "checksum mismatch", "a digit of rng_state changed");
+  // The altered count sealed again (as a buggy writer would have written it): the seal holds,
+  // the count does not agree with the iterations.
+  auto body = UnsealCheckpoint(checkpoint, "checkpoint.pb");
+  ASSERT_TRUE(body.ok()) << body.status().message();
+  std::string resealed(*body);
+  resealed.replace(resealed.find("\nevaluations: "), 14, "\nevaluations: 9");
+  with_checkpoint(SealCheckpoint(resealed), "corrupt checkpoint:", "altered count, resealed");
 
   // The real checkpoint back: the run resumes and ends as if never stopped.
   std::ofstream(out + "/checkpoint.pb", std::ios::trunc) << checkpoint;

@@ -17,7 +17,9 @@
 #include "common/dds/sample.hpp"
 #include "coordinator/dds/task_scheduler.hpp"
 #include "coordinator/dds/worker_registry.hpp"
+#include "coordinator/checkpoint_file.hpp"
 #include "coordinator/run_setup.hpp"
+#include "coordinator/tuning_run.hpp"
 
 namespace dptune::fuzz {
 namespace {
@@ -287,6 +289,45 @@ void TaskCase(const uint8_t* data, size_t size) {
   t->jobs._length = t->jobs._maximum = 0;
   t->gains._buffer = nullptr;
   t->gains._length = t->gains._maximum = 0;
+}
+
+namespace {
+
+RunSetup CheckpointSetup(bool multi_objective) {
+  std::string text = "scenario { t_final_s: 300 }\n"
+                     "search { name: \"kq1\" lower: 0.01 upper: 10 }\n"
+                     "search { name: \"kq3\" lower: 0.01 upper: 10 }\n"
+                     "optimizer { swarm_size: 4 max_iterations: 5 seed: 1 }\n";
+  if (multi_objective) text += "cost { objectives: [ISE, EFFORT] }\n";
+  auto config = ParseConfigText(text, "fuzz");
+  Check(config.ok());
+  auto setup = MakeRunSetup(*config, "fuzz", std::nullopt);
+  Check(setup.ok());
+  return *setup;
+}
+
+}  // namespace
+
+void CheckpointCase(const uint8_t* data, size_t size) {
+  static const RunSetup single = CheckpointSetup(false);
+  static const RunSetup multi = CheckpointSetup(true);
+  if (size == 0) return;
+  const bool multi_objective = (data[0] & 1) != 0;
+  const bool seal = (data[0] & 2) != 0;
+  const std::string rest(reinterpret_cast<const char*>(data) + 1, size - 1);
+  const std::string file = seal ? SealCheckpoint(rest) : rest;
+  const RunSetup& setup = multi_objective ? multi : single;
+  const std::string path = "fuzz/checkpoint.pb";
+  auto checkpoint = CheckCheckpointFile(file, path, setup);
+  if (!checkpoint.ok()) {
+    Check(checkpoint.status().message().find(path) != std::string::npos);
+    return;
+  }
+  // Accepted: sealed, of this run's kind and config, complete.
+  Check(UnsealCheckpoint(file, path).ok());
+  Check(checkpoint->has_mopso() == multi_objective);
+  Check(checkpoint->config_hash() == setup.config_hash);
+  Check(!checkpoint->written_by().empty());
 }
 
 }  // namespace dptune::fuzz

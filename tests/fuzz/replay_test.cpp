@@ -27,6 +27,7 @@ const std::map<std::string, std::function<void(const uint8_t*, size_t)>>& Cases(
       {"sample", ResultCase},
       {"worker_status", WorkerStatusCase},
       {"task", TaskCase},
+      {"checkpoint", CheckpointCase},
   };
   return cases;
 }

@@ -2,6 +2,7 @@
 
 #include <cstring>
 
+#include "common/hash.hpp"
 #include "dptune.h"
 
 namespace dptune::messages {
@@ -18,14 +19,11 @@ static_assert(kMaxBatch == dptune_v2_MAX_BATCH);
 static_assert(dptune_v2_MAX_BATCH_GAINS == dptune_v2_MAX_BATCH * dptune_v2_MAX_GAINS);
 
 uint64_t GainsHash(const double* values, size_t n) {
-  uint64_t h = 14695981039346656037ull;
+  uint64_t h = kFnv1a64Offset;
   for (size_t i = 0; i < n; ++i) {
-    unsigned char bytes[sizeof(double)];
+    char bytes[sizeof(double)];
     std::memcpy(bytes, &values[i], sizeof bytes);
-    for (unsigned char b : bytes) {
-      h ^= b;
-      h *= 1099511628211ull;
-    }
+    h = Fnv1a64(std::string_view(bytes, sizeof bytes), h);
   }
   return h;
 }
