@@ -92,7 +92,9 @@ struct RunStatusPublisher::Impl {
     status.stop_reason = stop_reason;
     status.updated_unix_ms = UnixMs();
     pending = false;
-    if (state == messages::RunState::kRunning) last_running_write = std::chrono::steady_clock::now();
+    if (state == messages::RunState::kRunning) {
+      last_running_write = std::chrono::steady_clock::now();
+    }
     return writer.Write(status);
   }
 
@@ -163,7 +165,9 @@ void RunStatusPublisher::OnIteration(const IterationReport& r) {
     return;
   }
   impl_->pending = true;
-  if (!impl_->flusher.joinable()) impl_->flusher = std::thread([impl = impl_.get()] { impl->FlushLoop(); });
+  if (!impl_->flusher.joinable()) {
+    impl_->flusher = std::thread([impl = impl_.get()] { impl->FlushLoop(); });
+  }
   lock.unlock();
   impl_->wake.notify_all();
 }
