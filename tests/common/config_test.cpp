@@ -167,7 +167,15 @@ TEST(ConfigTest, DisturbancePhaseRules) {
 
 TEST(ConfigTest, SinusoidRules) {
   EXPECT_THAT(EpisodeError("disturbance { phase { sinusoid { amplitude: 1 } } }"),
-              HasSubstr("disturbance.phase[0].sinusoid[0].axis: must be X, Y or PSI"));
+              HasSubstr("disturbance.phase[0].sinusoid[0].axis = 0: must be X, Y or PSI"));
+  // An enum number outside the enum parses (proto3 enums are open): refused, not used as an
+  // index (config_fuzz found it once disturbances were sampled at set-up).
+  for (const char* axis : {"77", "-1", "4"}) {
+    EXPECT_THAT(EpisodeError(std::string("disturbance { phase { sinusoid { axis: ") + axis +
+                             " amplitude: 1 frequency_hz: 0.01 } } }"),
+                HasSubstr(std::string("disturbance.phase[0].sinusoid[0].axis = ") + axis +
+                          ": must be X, Y or PSI"));
+  }
   EXPECT_THAT(
       EpisodeError("disturbance { phase { sinusoid { axis: X frequency_hz: -1 } } }"),
       HasSubstr("disturbance.phase[0].sinusoid[0].frequency_hz = -1: must be finite and >= 0"));

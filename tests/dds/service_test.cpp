@@ -41,6 +41,7 @@
 #include "common/dds/writer.hpp"
 #include "tests/app/cli_runner.hpp"
 #include "tests/dds/process_harness.hpp"
+#include "tests/support/sanitized.hpp"
 
 namespace dptune::testing {
 namespace {
@@ -168,14 +169,17 @@ TEST_F(DdsServiceTest, RunCommandWithLocalWorkersMatchesInProcess) {
 }
 
 TEST_F(DdsServiceTest, KillNineOfAWorkerHoldingTasksLosesNothing) {
-  const std::string config = SlowConfig(80);
+  // Under a sanitizer (the end-to-end subset) half as long: the kill still comes mid-run, at
+  // iteration 15 of 40 (270 s under ASan on a 2-core machine at 30 of 80).
+  const int iterations = kSanitized ? 40 : 80;
+  const std::string config = SlowConfig(iterations);
   const std::string twin = InProcessTwin(config, "", "slow");
   const std::string out = Path("dds");
   StartWorker("k1");
   Child& victim = StartWorker("k2");
   StartWorker("k3");
   Child& coordinator = StartCoordinator("kill-" + std::to_string(::getpid()), config, out, 3);
-  ASSERT_TRUE(WaitForIterations(out, 30, coordinator)) << coordinator.Err();
+  ASSERT_TRUE(WaitForIterations(out, iterations * 3 / 8, coordinator)) << coordinator.Err();
   // SIGSTOP first: the coordinator keeps assigning to the frozen worker until its slots are
   // full, so the SIGKILL certainly hits a worker with tasks in hand, mid-iteration.
   victim.Signal(SIGSTOP);
