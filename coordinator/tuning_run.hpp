@@ -4,8 +4,9 @@
 ///
 /// Results directory (DIR):
 ///   config.textproto   the run's config (seed applied): what --resume reads back
-///   checkpoint.pb      swarm state after the last iteration (text format, written atomically;
-///                      Checkpoint.swarm, or Checkpoint.mopso for a multi-objective run)
+///   checkpoint.pb      swarm state after the last iteration (text format, written atomically,
+///                      sealed by a checksum line: checkpoint_file.hpp; Checkpoint.swarm, or
+///                      Checkpoint.mopso for a multi-objective run)
 ///   history.csv        iteration, best_cost, mean_cost, evaluations, cache_hits, elapsed_s
 ///   evaluations.csv    iteration, particle, <gains>, cost, status, cached, worker
 ///   best.json          run_id, cost, gains, iterations, evaluations, cache_hits, stop_reason,
@@ -74,7 +75,8 @@ struct TuningRunOptions {
   const std::atomic<bool>* stop_requested = nullptr;
 };
 
-/// Reads DIR/checkpoint.pb and checks it whole: it parses and is complete, it is of the run's
+/// Reads DIR/checkpoint.pb and checks it whole: its seal holds (checkpoint_file.hpp), it parses
+/// and is complete, it is of the run's
 /// kind (a single-objective `swarm` or a multi-objective `mopso` state, as setup.multi_objective()
 /// asks), belongs to this config, its evaluation count agrees with its iterations, and the swarm
 /// restores. Otherwise InvalidArgument (exit 2) naming the file and what is wrong: a refused
