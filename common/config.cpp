@@ -224,8 +224,8 @@ Status ConvertDisturbance(const pb::Disturbance& in, double heading_rad, const C
     for (int j = 0; j < p.sinusoid_size(); ++j) {
       const pb::Sinusoid& s = p.sinusoid(j);
       const std::string sf = field + ".sinusoid[" + std::to_string(j) + "]";
-      // proto3 enums are open: `axis: 77` parses (checkpoint_fuzz's sibling config_fuzz found it
-      // indexing past b(t)'s three axes).
+      // proto3 enums are open: `axis: 77` parses (config_fuzz found it indexing past b(t)'s
+      // three axes).
       if (s.axis() != pb::X && s.axis() != pb::Y && s.axis() != pb::PSI) {
         return check.Fail(sf + ".axis", std::to_string(static_cast<int>(s.axis())),
                           "must be X, Y or PSI");

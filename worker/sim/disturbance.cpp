@@ -30,7 +30,7 @@ Vec3 Disturbance::At(double t) const {
 
 std::optional<SampledSinusoids> SampledSinusoids::Build(const DisturbancePhase& phase, double t0,
                                                         double t1, double relative_tolerance,
-                                                        double max_work) {
+                                                        double max_work, int64_t max_intervals) {
   if (phase.sinusoids.empty() || !(t1 > t0)) return std::nullopt;
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
   Vec3 amplitude_sum = Vec3::Zero(), fourth_moment = Vec3::Zero();
@@ -49,7 +49,9 @@ std::optional<SampledSinusoids> SampledSinusoids::Build(const DisturbancePhase& 
     }
   }
   const double wanted = std::ceil((t1 - t0) / step);
-  if (!(wanted <= static_cast<double>(kMaxIntervals))) return std::nullopt;
+  if (!(wanted <= static_cast<double>(std::min(max_intervals, kMaxIntervals)))) {
+    return std::nullopt;
+  }
   SampledSinusoids table;
   table.t0_ = t0;
   table.t1_ = t1;
@@ -108,8 +110,9 @@ void Disturbance::Sample(double t_final, double relative_tolerance) {
     const double t0 = phase.start_time_s;
     const double t1 =
         i + 1 < phases.size() ? std::min(t_final, phases[i + 1].start_time_s) : t_final;
-    auto table = SampledSinusoids::Build(phase, t0, t1, relative_tolerance, work_left);
-    if (!table || intervals + table->intervals() > kMaxSampledIntervals) continue;
+    auto table = SampledSinusoids::Build(phase, t0, t1, relative_tolerance, work_left,
+                                         kMaxSampledIntervals - intervals);
+    if (!table) continue;
     intervals += table->intervals();
     work_left -= table->work();
     phase.sampled = std::make_shared<const SampledSinusoids>(std::move(*table));

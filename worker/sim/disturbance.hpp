@@ -40,10 +40,12 @@ class SampledSinusoids {
   static constexpr double kDefaultRelativeTolerance = 1e-11;
 
   /// nullopt when the phase has no sinusoids, t1 <= t0, or the bound needs more than
-  /// kMaxIntervals intervals or kMaxWork. Preconditions: finite t0, t1, amplitudes and frequencies.
+  /// max_intervals (at most kMaxIntervals) intervals or max_work phasor steps; decided before
+  /// anything is allocated or computed. Preconditions: finite t0, t1, amplitudes and frequencies.
   static std::optional<SampledSinusoids> Build(
       const DisturbancePhase& phase, double t0, double t1,
-      double relative_tolerance = kDefaultRelativeTolerance, double max_work = kMaxWork);
+      double relative_tolerance = kDefaultRelativeTolerance, double max_work = kMaxWork,
+      int64_t max_intervals = kMaxIntervals);
 
   bool Covers(double t) const { return t >= t0_ && t <= t1_; }
   /// The interpolated sum at t. Precondition: Covers(t).

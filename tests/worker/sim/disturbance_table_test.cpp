@@ -127,10 +127,11 @@ TEST(DisturbanceTableTest, PhasesWithoutSinusoidsGetNoTable) {
 }
 
 // The shipped sea-state config's cases through ToScenarios (which samples): each episode's ISE
-// equals the one with the direct sum to 1e-8 relative. Why 1e-8 and not the table's 1e-11: the
-// integrator's adaptive steps see a b(t) that differs in the 11th digit, so the step sequence can
-// differ, and the result then differs by the order of the integrator's own error control
-// (rtol 1e-6 on the state) scaled down by how little b moved; measured ~1e-11 here.
+// equals the one with the direct sum to 1e-8 relative (the requirement). Why not tighter:
+// the adaptive steps see a b(t) that differs in the 11th digit; should an accept/reject decision
+// flip, the step sequence changes and the result moves by the order of the integrator's own error
+// (~3e-9 relative, docs/sea-states.md). Measured here: the steps did not change, and ISE agreed
+// to 1e-15 relative, effort to 3e-14.
 TEST(DisturbanceTableTest, SeaStateEpisodesCostWhatTheDirectSumGives) {
   const std::string path = std::string(DPTUNE_SOURCE_DIR) + "/configs/sea-states.textproto";
   auto config = LoadConfigFile(path);
