@@ -4,9 +4,76 @@
 
 namespace dptune {
 
-pso::SwarmOptions ToSwarmOptions(const pb::Optimizer& o) {
+namespace {
+
+Status BadEnum(const std::string& field, int value, const std::string& allowed) {
+  return InvalidArgument("optimizer." + field + " = " + std::to_string(value) +
+                         ": not a known value: must be " + allowed);
+}
+
+}  // namespace
+
+Expected<pso::SwarmOptions> ToSwarmOptions(const pb::Optimizer& o) {
   pso::SwarmOptions s;
-  if (o.variant() == pb::MATLAB) s.variant = pso::Variant::kMatlab;
+  // Open enums: a number the schema does not know parses, so it is refused here.
+  switch (o.variant()) {
+    case pb::PSO_VARIANT_UNSPECIFIED:
+    case pb::GBEST:
+      break;
+    case pb::MATLAB:
+      s.variant = pso::Variant::kMatlab;
+      break;
+    default:
+      return BadEnum("variant", o.variant(), "GBEST or MATLAB");
+  }
+  switch (o.initial_velocity()) {
+    case pb::INITIAL_VELOCITY_UNSPECIFIED:
+    case pb::UNIFORM:
+      break;
+    case pb::ZERO:
+      s.initial_velocity = pso::InitialVelocity::kZero;
+      break;
+    default:
+      return BadEnum("initial_velocity", o.initial_velocity(), "UNIFORM or ZERO");
+  }
+  switch (o.bounds()) {
+    case pb::BOUND_HANDLING_UNSPECIFIED:
+      s.bound_handling = kDefaultBoundHandling;
+      break;
+    case pb::CLAMP:
+      s.bound_handling = pso::BoundHandling::kClamp;
+      break;
+    case pb::REFLECT:
+      s.bound_handling = pso::BoundHandling::kReflect;
+      break;
+    case pb::RANDOM_BACK:
+      s.bound_handling = pso::BoundHandling::kRandomBack;
+      break;
+    default:
+      return BadEnum("bounds", o.bounds(), "CLAMP, REFLECT or RANDOM_BACK");
+  }
+  switch (o.topology()) {
+    case pb::TOPOLOGY_UNSPECIFIED:
+      s.topology = kDefaultTopology;
+      break;
+    case pb::GLOBAL:
+      s.topology = pso::Topology::kGlobal;
+      break;
+    case pb::RING:
+      s.topology = pso::Topology::kRing;
+      break;
+    case pb::RANDOM:
+      s.topology = pso::Topology::kRandom;
+      break;
+    default:
+      return BadEnum("topology", o.topology(), "GLOBAL, RING or RANDOM");
+  }
+  if (s.variant == pso::Variant::kMatlab && o.topology() != pb::TOPOLOGY_UNSPECIFIED &&
+      o.topology() != pb::RANDOM) {
+    return InvalidArgument("optimizer.topology = " + pb::Topology_Name(o.topology()) +
+                           ": the MATLAB variant draws its own adaptive random neighbourhoods: "
+                           "leave topology unset (or RANDOM), or use variant: GBEST");
+  }
   if (o.has_swarm_size()) s.swarm_size = o.swarm_size();
   if (o.has_inertia()) s.inertia = o.inertia();
   if (o.has_c1()) s.c1 = o.c1();
@@ -17,7 +84,6 @@ pso::SwarmOptions ToSwarmOptions(const pb::Optimizer& o) {
   if (o.has_max_wall_time_s()) s.max_wall_time_s = o.max_wall_time_s();
   if (o.has_target_cost()) s.target_cost = o.target_cost();
   if (o.has_seed()) s.seed = o.seed();
-  if (o.initial_velocity() == pb::ZERO) s.initial_velocity = pso::InitialVelocity::kZero;
   for (const pb::Point& p : o.initial_point()) {
     s.initial_points.emplace_back(p.value().begin(), p.value().end());
   }
@@ -99,7 +165,9 @@ Expected<RunSetup> MakeRunSetup(pb::RunConfig config, const std::string& source,
     setup.bounds.lower.push_back(p.lower);
     setup.bounds.upper.push_back(p.upper);
   }
-  setup.swarm = ToSwarmOptions(config.optimizer());
+  auto swarm = ToSwarmOptions(config.optimizer());
+  if (!swarm.ok()) return swarm.status().WithContext(source);
+  setup.swarm = std::move(*swarm);
   if (Status s = setup.swarm.Validate(setup.bounds, setup.names); !s.ok()) {
     return s.WithContext(source);
   }

@@ -39,8 +39,15 @@ struct RunSetup {
   }
 };
 
-/// Converts the optimizer message into swarm options (unset fields keep the paper's defaults).
-pso::SwarmOptions ToSwarmOptions(const pb::Optimizer& optimizer);
+/// What an optimizer message that leaves `bounds` / `topology` unset gets: chosen by measurement
+/// over the shipped problems (docs/optimizer.md, bench/optimizer_bench).
+inline constexpr pso::BoundHandling kDefaultBoundHandling = pso::BoundHandling::kClamp;
+inline constexpr pso::Topology kDefaultTopology = pso::Topology::kGlobal;
+
+/// Converts the optimizer message into swarm options (unset fields keep the paper's defaults,
+/// bounds and topology the measured ones above). Refuses enum numbers the schema does not know
+/// and a topology the MATLAB variant cannot have.
+Expected<pso::SwarmOptions> ToSwarmOptions(const pb::Optimizer& optimizer);
 
 /// The multi-objective PSO's options from the same message (archive_size, mutation_rate, and the
 /// shared swarm_size, inertia, c1, c2, max_iterations, seed).

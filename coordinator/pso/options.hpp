@@ -30,6 +30,34 @@ enum class Variant {
   kMatlab,
 };
 
+/// What happens to a coordinate that leaves the box after x <- x + v (see swarm.hpp for the rules
+/// and their random draws).
+enum class BoundHandling {
+  /// Put it on the bound and zero that velocity component: MATLAB particleswarm's rule and the
+  /// paper's behaviour. A particle whose position, personal best and (neighbourhood) best all sit
+  /// on a bound never leaves it again in that dimension.
+  kClamp,
+  /// Mirror it back into the box across the bound it crossed (folded as often as needed) and
+  /// reverse that velocity component once per mirror.
+  kReflect,
+  /// Put it on the bound, like kClamp, but turn that velocity component back into the box with a
+  /// random fraction of its size: v <- -u v, u uniform in [0, 1). The particle can leave the bound
+  /// on its next move.
+  kRandomBack,
+};
+
+/// Whose best a particle of the kGlobalBest variant is drawn towards (the social term).
+enum class Topology {
+  /// The whole swarm's best: the paper's Eqs. (19)-(20).
+  kGlobal,
+  /// Ring (lbest): the best personal best of particle i and its index neighbours i - 1 and i + 1
+  /// (modulo swarm_size).
+  kRing,
+  /// Fixed-size random neighbourhoods, drawn anew every move as kMatlab draws its own, of size
+  /// max(2, floor(swarm_size * min_neighbors_fraction)).
+  kRandom,
+};
+
 /// How the initial velocities are drawn.
 enum class InitialVelocity {
   /// Uniform in [-(hi - lo), hi - lo) per dimension: MATLAB particleswarm's choice (its
@@ -62,6 +90,9 @@ struct SwarmOptions {
   /// Seed of the swarm's own random engine (there is no global random state).
   std::uint64_t seed = 1;
   InitialVelocity initial_velocity = InitialVelocity::kUniform;
+  BoundHandling bound_handling = BoundHandling::kClamp;
+  /// kGlobalBest only: kMatlab always uses its adaptive random neighbourhoods.
+  Topology topology = Topology::kGlobal;
   /// Like MATLAB's InitialSwarmMatrix: particle i < initial_points.size() starts at
   /// initial_points[i]; the others start uniformly at random in the box.
   std::vector<std::vector<double>> initial_points;

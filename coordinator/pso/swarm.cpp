@@ -53,7 +53,17 @@ Swarm::Swarm(Bounds bounds, SwarmOptions options)
     neighborhood_size_ = MinNeighborhoodSize();
   } else {
     inertia_ = options_.inertia;
-    neighborhood_size_ = options_.swarm_size;
+    switch (options_.topology) {
+      case Topology::kGlobal:
+        neighborhood_size_ = options_.swarm_size;
+        break;
+      case Topology::kRing:
+        neighborhood_size_ = std::min(3, options_.swarm_size);
+        break;
+      case Topology::kRandom:
+        neighborhood_size_ = MinNeighborhoodSize();
+        break;
+    }
   }
   neighbor_best_.assign(n, -1);
   others_.assign(n - 1, 0);
@@ -162,9 +172,56 @@ void Swarm::DrawNeighborhoodBests() {
   }
 }
 
+void Swarm::RingNeighborhoodBests() {
+  const int n = options_.swarm_size;
+  for (int i = 0; i < n; ++i) {
+    int best = std::isfinite(personal_best_costs_[i]) ? i : -1;
+    double best_cost = personal_best_costs_[i];
+    for (int neighbor : {(i + n - 1) % n, (i + 1) % n}) {
+      if (personal_best_costs_[neighbor] < best_cost) {
+        best_cost = personal_best_costs_[neighbor];
+        best = neighbor;
+      }
+    }
+    neighbor_best_[i] = best;
+  }
+}
+
+void Swarm::HandleBound(double lo, double hi, double& x, double& v) {
+  switch (options_.bound_handling) {
+    case BoundHandling::kClamp:
+      x = x < lo ? lo : hi;
+      v = 0.0;
+      return;
+    case BoundHandling::kRandomBack:
+      x = x < lo ? lo : hi;
+      v = -rng_.Uniform() * v;
+      return;
+    case BoundHandling::kReflect: {
+      const double width = hi - lo;
+      double t = std::fmod(x - lo, 2.0 * width);
+      if (t < 0.0) t += 2.0 * width;
+      if (t <= width) {
+        x = lo + t;  // an even number of mirrors: the velocity keeps its sign
+      } else {
+        x = lo + (2.0 * width - t);
+        v = -v;
+      }
+      x = std::clamp(x, lo, hi);  // rounding of the fold
+      return;
+    }
+  }
+}
+
 void Swarm::Move() {
+  // Whose best is each particle's g: the global best, or neighbor_best_[i] (-1: none).
   const bool matlab = options_.variant == Variant::kMatlab;
-  if (matlab) DrawNeighborhoodBests();
+  const bool neighborhoods = matlab || options_.topology != Topology::kGlobal;
+  if (matlab || options_.topology == Topology::kRandom) {
+    DrawNeighborhoodBests();
+  } else if (options_.topology == Topology::kRing) {
+    RingNeighborhoodBests();
+  }
   const std::size_t d = static_cast<std::size_t>(dimension());
   const double w = inertia_;
   const double c1 = options_.c1;
@@ -175,7 +232,7 @@ void Swarm::Move() {
     const std::vector<double>* p =
         std::isfinite(personal_best_costs_[i]) ? &personal_best_positions_[i] : nullptr;
     const std::vector<double>* g = nullptr;
-    if (matlab) {
+    if (neighborhoods) {
       if (neighbor_best_[i] >= 0) g = &personal_best_positions_[neighbor_best_[i]];
     } else if (has_best()) {
       g = &best_position_;
@@ -188,12 +245,8 @@ void Swarm::Move() {
       if (g != nullptr) new_v += c2 * r2 * ((*g)[k] - x[k]);
       if (!std::isfinite(new_v)) new_v = v[k];  // MATLAB ignores non-finite velocities
       double new_x = x[k] + new_v;
-      if (new_x < bounds_.lower[k]) {
-        new_x = bounds_.lower[k];
-        new_v = 0.0;
-      } else if (new_x > bounds_.upper[k]) {
-        new_x = bounds_.upper[k];
-        new_v = 0.0;
+      if (new_x < bounds_.lower[k] || new_x > bounds_.upper[k]) {
+        HandleBound(bounds_.lower[k], bounds_.upper[k], new_x, new_v);
       }
       x[k] = new_x;
       v[k] = new_v;

@@ -16,13 +16,25 @@
 ///  - Create: for each particle without an initial point (in index order), for each dimension, one
 ///    draw for the position lo + u (hi - lo); then, if initial_velocity is kUniform, for each
 ///    particle, for each dimension, one draw for the velocity (2u - 1)(hi - lo).
-///  - Tell (the move to the next generation): kMatlab first draws every particle's neighbourhood
-///    (particle 0 first; N - 1 draws each, a partial Fisher-Yates shuffle of the other particles);
-///    then, for both variants, for each particle, for each dimension, r1 then r2.
+///  - Tell (the move to the next generation): kMatlab, and kGlobalBest with Topology::kRandom,
+///    first draw every particle's neighbourhood (particle 0 first; N - 1 draws each, a partial
+///    Fisher-Yates shuffle of the other particles); then, for both variants, for each particle,
+///    for each dimension, r1 then r2, and with BoundHandling::kRandomBack one more draw u right
+///    after them when that coordinate left the box.
 /// The same bounds, options and seed therefore give a bit-identical sequence of Ask() results.
 ///
-/// Bounds (MATLAB's rule): a coordinate that leaves the box after x <- x + v is set to the bound
-/// and that velocity component to zero.
+/// Bounds: a coordinate that leaves the box after x <- x + v is handled by
+/// options.bound_handling:
+///  - kClamp (MATLAB's rule, the default): x is set to the bound and that velocity component to 0;
+///  - kReflect: x is mirrored across the bound it crossed, as often as it takes to land inside
+///    (with t = (x - lo) mod 2(hi - lo): x = lo + t if t <= hi - lo, else x = lo + 2(hi - lo) - t,
+///    and then the velocity component is negated), so the box behaves like a mirror hall;
+///  - kRandomBack: x is set to the bound and v to -u v, u uniform in [0, 1).
+/// The velocity kept is the one that produced the move, so the next move starts from it.
+///
+/// Topologies of kGlobalBest (options.topology): kGlobal uses the global best as g; kRing the best
+/// personal best among particles i - 1, i, i + 1 (ties: i, then i - 1, then i + 1); kRandom a
+/// neighbourhood drawn as kMatlab draws it, of the fixed size max(2, floor(n * fraction)).
 ///
 /// Non-finite costs (NaN, +inf, -inf) count as +inf: they never become a personal or global
 /// best. A particle without a personal best gets no self term (p - x taken as 0); without a
@@ -132,6 +144,9 @@ class Swarm {
   int MinNeighborhoodSize() const;
   void UpdateAdaptiveParameters(bool improved);
   void DrawNeighborhoodBests();
+  void RingNeighborhoodBests();
+  /// The new (x, v) of one coordinate after x + v left [lo, hi] (options.bound_handling).
+  void HandleBound(double lo, double hi, double& x, double& v);
   void Move();
 
   Bounds bounds_;

@@ -235,6 +235,27 @@ TEST(TuningRunTest, InvalidOptimizerOptionsAreRefusedWithTheField) {
   EXPECT_THAT(bad("optimizer { max_iterations: 0 }"), HasSubstr("optimizer.max_iterations"));
   EXPECT_THAT(bad("optimizer { max_stall_iterations: 0 }"), HasSubstr("optimizer.max_stall_iterations"));
   EXPECT_THAT(bad("optimizer { function_tolerance: -1 }"), HasSubstr("optimizer.function_tolerance"));
+  // Open enums: numbers the schema does not know parse, and are refused with the field.
+  EXPECT_THAT(bad("optimizer { variant: 77 }"),
+              HasSubstr("optimizer.variant = 77: not a known value: must be GBEST or MATLAB"));
+  EXPECT_THAT(bad("optimizer { initial_velocity: 9 }"), HasSubstr("optimizer.initial_velocity = 9"));
+  EXPECT_THAT(bad("optimizer { bounds: 77 }"),
+              HasSubstr("optimizer.bounds = 77: not a known value: must be CLAMP, REFLECT or"));
+  EXPECT_THAT(bad("optimizer { topology: -3 }"), HasSubstr("optimizer.topology = -3"));
+  EXPECT_THAT(bad("optimizer { variant: MATLAB topology: RING }"),
+              HasSubstr("optimizer.topology = RING: the MATLAB variant draws its own"));
+}
+
+TEST(TuningRunTest, BoundsAndTopologyReachTheSwarm) {
+  const RunSetup setup = PaperSetup(1, "optimizer { bounds: REFLECT topology: RING }");
+  EXPECT_EQ(setup.swarm.bound_handling, pso::BoundHandling::kReflect);
+  EXPECT_EQ(setup.swarm.topology, pso::Topology::kRing);
+  const RunSetup random = PaperSetup(1, "optimizer { bounds: RANDOM_BACK topology: RANDOM }");
+  EXPECT_EQ(random.swarm.bound_handling, pso::BoundHandling::kRandomBack);
+  EXPECT_EQ(random.swarm.topology, pso::Topology::kRandom);
+  // The MATLAB variant may name the neighbourhoods it has.
+  EXPECT_EQ(PaperSetup(1, "optimizer { variant: MATLAB topology: RANDOM }").swarm.variant,
+            pso::Variant::kMatlab);
 }
 
 TEST(TuningRunTest, EmptySearchSpaceIsRefused) {

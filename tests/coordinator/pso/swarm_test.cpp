@@ -418,12 +418,166 @@ TEST(SwarmNonFinite, SomeParticlesAlwaysBadStillConverges) {
   }
 }
 
+// ---- Bound handling ----
+
+// Inertia alone (w = 1, c1 = c2 = 0): every particle flies straight at its initial velocity, so
+// each handling's rule can be checked against its closed form. The box is [0, 1] in 2-D;
+// velocities are drawn in [-1, 1), so particles hit walls within a few moves.
+SwarmOptions Billiard(BoundHandling handling) {
+  SwarmOptions options = NoStall(60);
+  options.swarm_size = 8;
+  options.inertia = 1.0;
+  options.c1 = 0.0;
+  options.c2 = 0.0;
+  options.bound_handling = handling;
+  return options;
+}
+
+// x folded into [0, 1] as a mirror hall does: the closed form of kReflect.
+double Folded(double x) {
+  double t = std::fmod(x, 2.0);
+  if (t < 0.0) t += 2.0;
+  return t <= 1.0 ? t : 2.0 - t;
+}
+
+TEST(SwarmBounds, ReflectIsAMirrorHall) {
+  Swarm swarm = MakeSwarm(Box(2, 0.0, 1.0), Billiard(BoundHandling::kReflect));
+  const SwarmState start = swarm.State();
+  int reflected = 0;
+  for (int t = 1; t <= 50; ++t) {
+    StepScripted(swarm, 1.0);
+    const SwarmState now = swarm.State();
+    for (std::size_t i = 0; i < now.positions.size(); ++i) {
+      for (int k = 0; k < 2; ++k) {
+        const double x0 = start.positions[i][k];
+        const double v0 = start.velocities[i][k];
+        // 1e-12: t <= 50 moves of |v| < 1, each rounding by ~1e-16, and the folds.
+        ASSERT_NEAR(now.positions[i][k], Folded(x0 + t * v0), 1e-12)
+            << "particle " << i << " dim " << k << " move " << t;
+        ASSERT_EQ(std::abs(now.velocities[i][k]), std::abs(v0));  // speed is kept exactly
+        if (now.velocities[i][k] != v0) ++reflected;
+      }
+    }
+  }
+  EXPECT_GT(reflected, 100);  // the walls were hit
+}
+
+TEST(SwarmBounds, ClampStopsAtTheWallForGood) {
+  Swarm swarm = MakeSwarm(Box(2, 0.0, 1.0), Billiard(BoundHandling::kClamp));
+  for (int t = 0; t < 50; ++t) StepScripted(swarm, 1.0);
+  // Every coordinate that has hit a wall stays on it with velocity 0: the trap issue 15
+  // describes (nothing pulls it off again).
+  int stuck = 0;
+  const SwarmState now = swarm.State();
+  for (std::size_t i = 0; i < now.positions.size(); ++i) {
+    for (int k = 0; k < 2; ++k) {
+      if (now.velocities[i][k] != 0.0) continue;
+      ++stuck;
+      EXPECT_TRUE(now.positions[i][k] == 0.0 || now.positions[i][k] == 1.0);
+    }
+  }
+  // Of 16 coordinates; only one whose |v0| < 1/50 can still be in flight (seed 1: none).
+  EXPECT_GE(stuck, 14);
+}
+
+TEST(SwarmBounds, RandomBackTurnsTheVelocityInwards) {
+  Swarm swarm = MakeSwarm(Box(2, 0.0, 1.0), Billiard(BoundHandling::kRandomBack));
+  SwarmState before = swarm.State();
+  int hits = 0;
+  for (int t = 0; t < 50; ++t) {
+    StepScripted(swarm, 1.0);
+    const SwarmState now = swarm.State();
+    for (std::size_t i = 0; i < now.positions.size(); ++i) {
+      for (int k = 0; k < 2; ++k) {
+        const double x = before.positions[i][k];
+        const double v = before.velocities[i][k];
+        if (x + v >= 0.0 && x + v <= 1.0) {
+          ASSERT_EQ(now.positions[i][k], x + v);  // inside: plain flight
+          ASSERT_EQ(now.velocities[i][k], v);
+          continue;
+        }
+        ++hits;
+        ASSERT_EQ(now.positions[i][k], x + v < 0.0 ? 0.0 : 1.0);  // onto the wall it crossed
+        const double back = now.velocities[i][k];
+        ASSERT_TRUE(back == 0.0 || std::signbit(back) != std::signbit(v)) << "turned around";
+        ASSERT_LE(std::abs(back), std::abs(v));  // by a fraction u in [0, 1)
+      }
+    }
+    before = now;
+  }
+  EXPECT_GT(hits, 50);
+}
+
+// ---- Topologies ----
+
+// Five particles in 1-D, scripted costs {5, 4, 1, 3, 2}: particle 2 is the global best. With
+// w = 0, c1 = 0 and c2 = 1 only the social term moves a particle, towards its neighbourhood's best. In a
+// ring, particle 4's neighbourhood {3, 4, 0} is best at itself, so it stays; particle 0 follows
+// particle 4 ({4, 0, 1}); particles 1 and 3 follow particle 2. Globally, particle 4 moves too.
+TEST(SwarmTopology, RingFollowsTheNeighboursBest) {
+  SwarmOptions options = NoStall(10);
+  options.swarm_size = 5;
+  options.inertia = 0.0;
+  options.c1 = 0.0;
+  options.c2 = 1.0;  // x + r2 (g - x), r2 in [0, 1): never past g
+  options.initial_points = {{0.1}, {0.3}, {0.5}, {0.7}, {0.9}};
+  const std::vector<double> costs = {5.0, 4.0, 1.0, 3.0, 2.0};
+  auto moved = [&](Topology topology) {
+    options.topology = topology;
+    Swarm swarm = MakeSwarm(Box(1, 0.0, 1.0), options);
+    swarm.Tell(costs);
+    std::vector<double> x;
+    for (const Point& p : swarm.Ask()) x.push_back(p[0]);
+    return x;
+  };
+  const std::vector<double> ring = moved(Topology::kRing);
+  EXPECT_EQ(ring[4], 0.9);  // its own neighbourhood's best
+  EXPECT_EQ(ring[2], 0.5);  // the global best itself
+  EXPECT_GT(ring[0], 0.1);  // towards particle 4 at 0.9 (r2 = 0 has probability 2^-53)
+  EXPECT_LE(ring[0], 0.9);
+  EXPECT_GT(ring[1], 0.3);  // towards particle 2 at 0.5
+  EXPECT_LE(ring[1], 0.5);
+  EXPECT_LT(ring[3], 0.7);  // towards particle 2 (cost 1 beats particle 4's 2)
+  EXPECT_GE(ring[3], 0.5);
+  const std::vector<double> global = moved(Topology::kGlobal);
+  EXPECT_LT(global[4], 0.9);  // towards particle 2
+  EXPECT_GE(global[4], 0.5);
+  EXPECT_LE(global[0], 0.5);  // towards particle 2, never past it
+}
+
+TEST(SwarmTopology, NeighbourhoodSizes) {
+  SwarmOptions options;
+  options.swarm_size = 40;
+  options.topology = Topology::kGlobal;
+  EXPECT_EQ(MakeSwarm(Box(2, 0.0, 1.0), options).neighborhood_size(), 40);
+  options.topology = Topology::kRing;
+  EXPECT_EQ(MakeSwarm(Box(2, 0.0, 1.0), options).neighborhood_size(), 3);
+  options.topology = Topology::kRandom;
+  EXPECT_EQ(MakeSwarm(Box(2, 0.0, 1.0), options).neighborhood_size(), 10);  // floor(40 / 4)
+}
+
 // ---- Determinism ----
 
+struct DeterminismCase {
+  Variant variant;
+  BoundHandling bounds;
+  Topology topology;
+};
+
 TEST(SwarmDeterminism, SameSeedBitIdenticalDifferentSeedDiffers) {
-  for (Variant variant : {Variant::kGlobalBest, Variant::kMatlab}) {
+  const DeterminismCase cases[] = {
+      {Variant::kGlobalBest, BoundHandling::kClamp, Topology::kGlobal},
+      {Variant::kMatlab, BoundHandling::kClamp, Topology::kGlobal},
+      {Variant::kGlobalBest, BoundHandling::kReflect, Topology::kRing},
+      {Variant::kGlobalBest, BoundHandling::kRandomBack, Topology::kRandom},
+      {Variant::kMatlab, BoundHandling::kRandomBack, Topology::kGlobal},
+  };
+  for (const DeterminismCase& test : cases) {
+    SCOPED_TRACE(static_cast<int>(test.bounds) * 10 + static_cast<int>(test.topology));
     SwarmOptions options = NoStall(100);
-    options.variant = variant;
+    options.variant = test.variant;
+    options.bound_handling = test.bounds;
+    options.topology = test.topology;
     options.seed = 42;
     std::vector<std::vector<Point>> asked_a, asked_b, asked_c;
     Swarm a = MakeSwarm(Box(3, -2.0, 2.0), options);
