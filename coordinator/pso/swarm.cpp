@@ -254,26 +254,48 @@ void Swarm::Move() {
   }
 }
 
-StopReason Swarm::CheckStop(double elapsed_s) const {
-  if (iteration_ == 0) return StopReason::kNone;
-  if (iteration_ >= options_.max_iterations) return StopReason::kMaxIterations;
-  if (options_.max_wall_time_s > 0.0 && elapsed_s > options_.max_wall_time_s) {
+StopReason CheckStopRules(const SwarmOptions& options, int iteration, double best_cost,
+                          std::span<const IterationRecord> history, double elapsed_s) {
+  if (iteration == 0) return StopReason::kNone;
+  if (iteration >= options.max_iterations) return StopReason::kMaxIterations;
+  if (options.max_wall_time_s > 0.0 && elapsed_s > options.max_wall_time_s) {
     return StopReason::kWallTime;
   }
-  if (options_.target_cost.has_value() && best_cost_ <= *options_.target_cost) {
+  if (options.target_cost.has_value() && best_cost <= *options.target_cost) {
     return StopReason::kTargetCost;
   }
-  const int s = options_.max_stall_iterations;
-  const int k = iteration_;
-  if (k >= s + 2) {
-    const double newest = history_[static_cast<std::size_t>(k - 1)].best_cost;
-    const double oldest = history_[static_cast<std::size_t>(k - s)].best_cost;
+  const int s = options.max_stall_iterations;
+  const int k = iteration;
+  if (k >= s + 2 && history.size() >= static_cast<std::size_t>(k)) {
+    const double newest = history[static_cast<std::size_t>(k - 1)].best_cost;
+    const double oldest = history[static_cast<std::size_t>(k - s)].best_cost;
     if (std::isfinite(newest) && std::isfinite(oldest)) {
       const double change = std::abs(oldest - newest) / std::max(1.0, std::abs(newest));
-      if (change <= options_.function_tolerance) return StopReason::kStall;
+      if (change <= options.function_tolerance) return StopReason::kStall;
     }
   }
   return StopReason::kNone;
+}
+
+StopReason Swarm::CheckStop(double elapsed_s) const {
+  return CheckStopRules(options_, iteration_, best_cost_, history_, elapsed_s);
+}
+
+void Swarm::Receive(std::span<const double> position, double cost) {
+  if (!std::isfinite(cost) || position.size() != static_cast<std::size_t>(dimension())) return;
+  std::size_t worst = 0;
+  for (std::size_t i = 1; i < personal_best_costs_.size(); ++i) {
+    if (personal_best_costs_[i] > personal_best_costs_[worst]) worst = i;
+  }
+  if (cost < personal_best_costs_[worst]) {
+    personal_best_costs_[worst] = cost;
+    personal_best_positions_[worst].assign(position.begin(), position.end());
+  }
+  if (cost < best_cost_) {
+    best_cost_ = cost;
+    best_position_.assign(position.begin(), position.end());
+    last_improvement_ = iteration_;
+  }
 }
 
 SwarmState Swarm::State() const {

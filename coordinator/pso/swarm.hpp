@@ -75,6 +75,11 @@ enum class StopReason { kNone, kMaxIterations, kStall, kWallTime, kTargetCost };
 /// "none", "max_iterations", "stall", "wall_time", "target_cost".
 std::string_view ToString(StopReason reason);
 
+/// Swarm::CheckStop's rules on any (iteration, best cost, history): Islands applies them to its
+/// combined history.
+StopReason CheckStopRules(const SwarmOptions& options, int iteration, double best_cost,
+                          std::span<const IterationRecord> history, double elapsed_s);
+
 class Swarm {
  public:
   /// Validates bounds and options (SwarmOptions::Validate) and draws the initial swarm.
@@ -114,6 +119,13 @@ class Swarm {
   /// i.e. the change across the last S values of h, spanning S - 1 generations. While the best
   /// is +inf the rule never fires.
   StopReason CheckStop(double elapsed_s) const;
+
+  /// A migrant (Islands): a position with its finite cost, found elsewhere. It replaces the
+  /// personal best of the particle whose personal best is worst (the lowest index among equals)
+  /// if it is better than that, and becomes the global best if it is better than that; positions
+  /// and velocities are kept, so it pulls from the next move on. No random draw. A non-finite
+  /// cost or a position of the wrong size is ignored.
+  void Receive(std::span<const double> position, double cost);
 
   /// Number of Tell() calls so far.
   int iteration() const { return iteration_; }
