@@ -171,6 +171,20 @@ Expected<RunSetup> MakeRunSetup(pb::RunConfig config, const std::string& source,
   if (Status s = setup.swarm.Validate(setup.bounds, setup.names); !s.ok()) {
     return s.WithContext(source);
   }
+  const pb::Optimizer& optimizer = config.optimizer();
+  if (optimizer.has_islands()) setup.islands.islands = optimizer.islands();
+  if (optimizer.has_migration_interval()) {
+    setup.islands.migration_interval = optimizer.migration_interval();
+  }
+  if (Status s = setup.islands.Validate(setup.swarm.swarm_size); !s.ok()) {
+    return s.WithContext(source);
+  }
+  if (setup.multi_objective() && setup.islands.islands > 1) {
+    return InvalidArgument(source + ": optimizer.islands = " +
+                           std::to_string(setup.islands.islands) +
+                           ": islands are for single-objective runs (cost.objectives lists " +
+                           std::to_string(setup.objectives.size()) + ")");
+  }
   if (setup.multi_objective()) {
     setup.mopso = ToMopsoOptions(config.optimizer());
     if (Status s = setup.mopso.Validate(setup.bounds, static_cast<int>(setup.objectives.size()));

@@ -8,6 +8,7 @@
 
 #include "common/config.hpp"
 #include "coordinator/objectives.hpp"
+#include "coordinator/pso/islands.hpp"
 #include "coordinator/pso/options.hpp"
 #include "coordinator/pso/pareto.hpp"
 #include "worker/sim/episode.hpp"
@@ -28,6 +29,7 @@ struct RunSetup {
   std::vector<std::string> names;  ///< search[i].name
   pso::Bounds bounds;
   pso::SwarmOptions swarm;
+  pso::IslandOptions islands;  ///< optimizer.islands / migration_interval (K = 1: one swarm)
   bool cache = true;
 
   bool multi_objective() const { return objectives.size() >= 2; }

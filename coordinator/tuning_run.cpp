@@ -95,8 +95,11 @@ Status TruncateCsvToIteration(const std::string& path, int last_iteration) {
 
 // The swarm state of a checkpoint, by kind: `swarm` for a single-objective run, `mopso` for a
 // multi-objective one.
-void SetSwarmState(const pso::Swarm& swarm, pb::Checkpoint* checkpoint) {
-  pso::ToProto(swarm.State(), checkpoint->mutable_swarm());
+void SetSwarmState(const pso::Islands& islands, pb::Checkpoint* checkpoint) {
+  pso::ToProto(islands.island(0).State(), checkpoint->mutable_swarm());
+  for (int j = 1; j < islands.count(); ++j) {
+    pso::ToProto(islands.island(j).State(), checkpoint->add_more_islands());
+  }
 }
 void SetSwarmState(const pso::MultiObjectiveSwarm& swarm, pb::Checkpoint* checkpoint) {
   pso::ToProto(swarm.State(), checkpoint->mutable_mopso());
@@ -301,7 +304,7 @@ Status WriteFinalMetrics(const fs::path& dir, const RunSetup& setup, const Tunin
 // one (exactly one is set), and after a resume the checkpoint it was restored from.
 struct SwarmStart {
   pb::Checkpoint checkpoint;
-  std::optional<pso::Swarm> swarm;
+  std::optional<pso::Islands> swarm;  // optimizer.islands swarms (one unless it says more)
   std::optional<pso::MultiObjectiveSwarm> mopso;
 
   int iteration() const { return swarm ? swarm->iteration() : mopso->iteration(); }
@@ -369,12 +372,19 @@ Expected<SwarmStart> RestoreCheckpointFile(std::string_view file, const std::str
     restored.mopso.emplace(std::move(*swarm));
     swarm_size = setup.mopso.swarm_size;
   } else {
+    std::vector<pso::SwarmState> states;
     auto state = pso::FromProto(checkpoint.swarm());
     if (!state.ok()) return RefusedIn(path, state.status());
-    auto swarm = pso::Swarm::Restore(setup.bounds, setup.swarm, *state);
+    states.push_back(std::move(*state));
+    for (const pb::SwarmState& island : checkpoint.more_islands()) {
+      auto more = pso::FromProto(island);
+      if (!more.ok()) return RefusedIn(path, more.status());
+      states.push_back(std::move(*more));
+    }
+    auto swarm = pso::Islands::Restore(setup.bounds, setup.swarm, setup.islands, states);
     if (!swarm.ok()) return RefusedIn(path, swarm.status());
     restored.swarm.emplace(std::move(*swarm));
-    swarm_size = setup.swarm.swarm_size;
+    swarm_size = setup.swarm.swarm_size * setup.islands.islands;
   }
   const int64_t expected = static_cast<int64_t>(restored.iteration()) * swarm_size;
   if (checkpoint.evaluations() != expected) {
@@ -412,7 +422,7 @@ Expected<SwarmStart> StartSwarm(const fs::path& dir, const RunSetup& setup, bool
     if (!created.ok()) return created.status().WithContext(setup.source);
     fresh.mopso.emplace(std::move(*created));
   } else {
-    auto created = pso::Swarm::Create(setup.bounds, setup.swarm);
+    auto created = pso::Islands::Create(setup.bounds, setup.swarm, setup.islands);
     if (!created.ok()) return created.status().WithContext(setup.source);
     fresh.swarm.emplace(std::move(*created));
   }
@@ -662,11 +672,18 @@ Expected<TuningResult> RunTuning(const RunSetup& setup, Evaluator& inner,
 
   auto started = StartSwarm(dir, setup, options.resume);
   if (!started.ok()) return started.status();
-  std::optional<pso::Swarm>& swarm = started->swarm;
+  std::optional<pso::Islands>& swarm = started->swarm;
   RunCounters counters;
   CsvAppender history, evaluations_csv;
-  if (Status s = StartResultsFiles(dir, setup, *started, options.resume,
-                                   "iteration,best_cost,mean_cost,evaluations,cache_hits,elapsed_s",
+  // With islands, each island's best after the iteration (its migrants included) before elapsed_s.
+  std::string history_header = "iteration,best_cost,mean_cost,evaluations,cache_hits";
+  if (swarm->count() > 1) {
+    for (int j = 0; j < swarm->count(); ++j) {
+      history_header += ",island" + std::to_string(j) + "_best_cost";
+    }
+  }
+  history_header += ",elapsed_s";
+  if (Status s = StartResultsFiles(dir, setup, *started, options.resume, history_header,
                                    cached, result, counters, history, evaluations_csv);
       !s.ok()) {
     return s;
@@ -706,11 +723,17 @@ Expected<TuningResult> RunTuning(const RunSetup& setup, Evaluator& inner,
     evaluations_this_session += static_cast<int64_t>(candidates.size());
     const pso::IterationRecord& record = swarm->history().back();
     const double now = elapsed();
+    std::string history_row = std::to_string(iteration) + "," + Exact(record.best_cost) + "," +
+                              Exact(record.mean_cost) + "," + std::to_string(evaluations) + "," +
+                              std::to_string(cache_hits());
+    if (swarm->count() > 1) {
+      for (int j = 0; j < swarm->count(); ++j) {
+        history_row += "," + Exact(swarm->island(j).best_cost());
+      }
+    }
+    history_row += "," + Exact(now) + "\n";
     if (Status s = SubmitIteration(
-            writer, evaluations_csv, history, std::move(rows),
-            std::to_string(iteration) + "," + Exact(record.best_cost) + "," +
-                Exact(record.mean_cost) + "," + std::to_string(evaluations) + "," +
-                std::to_string(cache_hits()) + "," + Exact(now) + "\n",
+            writer, evaluations_csv, history, std::move(rows), std::move(history_row),
             checkpoint_path,
             MakeCheckpoint(result.run_id, setup, *swarm, evaluations, cache_hits(), now));
         !s.ok()) {

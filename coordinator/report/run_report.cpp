@@ -586,6 +586,8 @@ std::string RunReport(Context& ctx, const json& best, const std::string& best_pr
                      ? CsvTable::Read(history_path.string())
                      : Expected<CsvTable>(Status(StatusCode::kNotFound, "history.csv is missing"));
   std::vector<double> it, best_c, mean_c;
+  // optimizer.islands > 1: each island's best (history.csv columns island<j>_best_cost).
+  std::vector<std::pair<std::string, std::vector<double>>> island_best;
   std::string history_problem;
   if (history.ok()) {
     json h = json::object();
@@ -600,6 +602,15 @@ std::string RunReport(Context& ctx, const json& best, const std::string& best_pr
       it = *a;
       best_c = *b;
       mean_c = *c;
+      for (const std::string& col : history->header()) {
+        if (col.rfind("island", 0) != 0 || col.size() < 16 ||
+            col.compare(col.size() - 10, 10, "_best_cost") != 0) {
+          continue;
+        }
+        if (auto column = history->Numbers(col); column.ok()) {
+          island_best.emplace_back(col, *column);
+        }
+      }
     } else {
       history_problem = !a.ok() ? a.status().message()
                                 : (!b.ok() ? b.status().message() : c.status().message());
@@ -628,8 +639,16 @@ std::string RunReport(Context& ctx, const json& best, const std::string& best_pr
       SvgChart chart(o);
       chart.AddSeries({"best cost (global best)", it, best_c, SeriesKind::kLine, 0, false,
                        Thinning::kNone, "history.csv", "iteration,best_cost"});
-      chart.AddSeries({"mean cost of the swarm", it, mean_c, SeriesKind::kLine, 1, true,
-                       Thinning::kNone, "history.csv", "iteration,mean_cost"});
+      chart.AddSeries({island_best.empty() ? "mean cost of the swarm"
+                                           : "mean cost (mean of the islands' means)",
+                       it, mean_c, SeriesKind::kLine, 1, true, Thinning::kNone, "history.csv",
+                       "iteration,mean_cost"});
+      for (std::size_t j = 0; j < island_best.size(); ++j) {
+        const std::string& col = island_best[j].first;
+        chart.AddSeries({"best of " + col.substr(0, col.size() - 10), it, island_best[j].second,
+                         SeriesKind::kLine, 2 + static_cast<int>(j), false, Thinning::kNone,
+                         "history.csv", "iteration," + col});
+      }
       views += "<div class=\"view-" + std::string(log ? "log" : "linear") + "\">" +
                Emit(ctx, chart, o.id) + "</div>\n";
     }

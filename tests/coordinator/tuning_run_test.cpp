@@ -173,6 +173,65 @@ TEST(TuningRunTest, StopAndResumeFromCheckpointEqualsOneRun) {
   fs::remove_all(parts);
 }
 
+// Islands (issue 15): 3 swarms of 10 in one run, migrating every 4 iterations. One batch of 30
+// candidates per iteration; bit-identical with 1 or 4 threads; a stop and resume equals one run
+// (the checkpoint carries every island); history.csv has each island's best.
+TEST(TuningRunTest, IslandsRunAsOneBatchAndResumeBitForBit) {
+  const RunSetup setup = PaperSetup(
+      5, "optimizer { islands: 3 migration_interval: 4 swarm_size: 10 max_iterations: 12 "
+         "max_stall_iterations: 100 cache: false }");
+  const std::string whole = TempDir("isl-whole"), threads = TempDir("isl-t4"),
+                    parts = TempDir("isl-parts");
+  const TuningResult one = RunPaper(setup, 1, whole);
+  EXPECT_EQ(one.iterations, 12);
+  EXPECT_EQ(one.evaluations, 12 * 30);
+  EXPECT_EQ(HistoryWithoutTime(whole).substr(0, HistoryWithoutTime(whole).find('\n')),
+            "iteration,best_cost,mean_cost,evaluations,cache_hits,island0_best_cost,"
+            "island1_best_cost,island2_best_cost");
+  const TuningResult four = RunPaper(setup, 4, threads);
+  EXPECT_EQ(HistoryWithoutTime(whole), HistoryWithoutTime(threads));
+  EXPECT_EQ(EvaluationsCore(whole), EvaluationsCore(threads));
+
+  std::atomic<bool> stop{false};
+  StopAfter stopper(6, stop);
+  EXPECT_EQ(RunPaper(setup, 2, parts, &stopper, false, &stop).iterations, 6);
+  stop = false;
+  const TuningResult second = RunPaper(setup, 2, parts, nullptr, /*resume=*/true, &stop);
+  EXPECT_EQ(second.iterations, 12);
+  EXPECT_EQ(second.best_cost, one.best_cost);
+  EXPECT_EQ(second.best_position, one.best_position);
+  EXPECT_EQ(HistoryWithoutTime(whole), HistoryWithoutTime(parts));
+  EXPECT_EQ(EvaluationsCore(whole), EvaluationsCore(parts));
+
+  // The run's best is the best island's; each island's column ends at its own best.
+  std::ifstream in(whole + "/history.csv");
+  std::string line, last;
+  while (std::getline(in, line)) last = line;
+  std::vector<double> fields;
+  std::stringstream row(last);
+  for (std::string field; std::getline(row, field, ',');) fields.push_back(std::stod(field));
+  ASSERT_EQ(fields.size(), 9u);
+  EXPECT_EQ(fields[1], std::min({fields[5], fields[6], fields[7]}));
+  EXPECT_EQ(fields[1], one.best_cost);
+  for (const std::string& dir : {whole, threads, parts}) fs::remove_all(dir);
+}
+
+TEST(TuningRunTest, IslandOptionsAreChecked) {
+  pb::RunConfig config = PaperConfig();
+  config.mutable_optimizer()->set_islands(0);
+  EXPECT_THAT(MakeRunSetup(config, "i.textproto", std::nullopt).status().message(),
+              ::testing::HasSubstr("i.textproto: optimizer.islands = 0: must be in [1, 4096]"));
+  config.mutable_optimizer()->set_islands(2);
+  config.mutable_optimizer()->set_migration_interval(-1);
+  EXPECT_THAT(MakeRunSetup(config, "i.textproto", std::nullopt).status().message(),
+              ::testing::HasSubstr("optimizer.migration_interval = -1: must be >= 1"));
+  config.mutable_optimizer()->set_migration_interval(3);
+  config.mutable_cost()->add_objectives(pb::ISE);
+  config.mutable_cost()->add_objectives(pb::EFFORT);
+  EXPECT_THAT(MakeRunSetup(config, "i.textproto", std::nullopt).status().message(),
+              ::testing::HasSubstr("islands are for single-objective runs"));
+}
+
 TEST(TuningRunTest, ResumeRefusesAnotherConfigsCheckpoint) {
   const std::string dir = TempDir("other");
   RunPaper(PaperSetup(1, "optimizer { max_iterations: 3 }"), 2, dir);

@@ -317,5 +317,27 @@ optimizer { swarm_size: 12 max_iterations: 10 seed: 3 archive_size: 20 }
   fs::remove_all(dir);
 }
 
+// A run with islands draws each island's best from its history.csv column, point for point.
+TEST(IslandsReportTest, EachIslandsConvergenceIsDrawn) {
+  const std::string dir = FreshDir("report-islands");
+  std::ofstream(dir + "/isl.textproto") << R"(
+scenario { t_final_s: 600 }
+search { name: "kq1" lower: 0.01 upper: 10 }
+search { name: "kq2" lower: 0.01 upper: 10 }
+optimizer { swarm_size: 8 max_iterations: 8 seed: 3 islands: 3 migration_interval: 2 }
+)";
+  const CliResult r = RunDptune("run --in-process -q -c " + dir + "/isl.textproto -o " + dir + "/out");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string html = ReadText(dir + "/out/report.html");
+  for (int j = 0; j < 3; ++j) {
+    const std::string col = "island" + std::to_string(j) + "_best_cost";
+    EXPECT_THAT(html, HasSubstr("data-columns=\"iteration," + col + "\"")) << col;
+  }
+  const ParsedReport report = ReadReport(dir + "/out/report.html");
+  ExpectChartsMatchFiles(report, dir + "/out");
+  EXPECT_TRUE(report.data.at("missing").empty()) << report.data.at("missing").dump();
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace dptune::testing
