@@ -14,6 +14,8 @@
 // config's stopping rules end them (they may go past B: the "own stop" columns); pagmo's get
 // exactly B. The best known cost is the lowest cost any run of this invocation found.
 //
+// With --islands K it runs the islands study instead (IslandsStudy below).
+//
 // Counts, not times: the figures do not depend on the machine's load.
 #include <algorithm>
 #include <cmath>
@@ -34,6 +36,7 @@
 #endif
 
 #include "coordinator/local_evaluator.hpp"
+#include "coordinator/pso/islands.hpp"
 #include "coordinator/pso/swarm.hpp"
 #include "coordinator/run_setup.hpp"
 #include "coordinator/scoring.hpp"
@@ -199,6 +202,81 @@ std::string MedianCount(const std::vector<std::size_t>& counts) {
   return buffer;
 }
 
+
+/// The islands study (issue 15): on a cluster of `slots` equal worker slots an iteration of a
+/// batch of b candidates takes ceil(b / slots) episode times ("rounds"; uniform episode costs, no
+/// imbalance: a model, stated as one). One swarm runs until its own stopping rules end it; K
+/// islands then get the same number of rounds (equal wall time). Prints the best cost each
+/// reaches, per seed summarised.
+void IslandsStudy(const RunSetup& setup, int seeds, const std::vector<int>& slot_counts, int k,
+                  int migration, Objective& objective) {
+  struct Run {
+    double best = kInf;
+    long rounds = 0;
+    long evaluations = 0;
+  };
+  auto run = [&](int islands, uint64_t seed, int slots, long max_rounds) {
+    dptune::pso::SwarmOptions options = setup.swarm;
+    options.seed = seed;
+    options.max_wall_time_s = 0.0;
+    if (max_rounds > 0) options.max_iterations = std::numeric_limits<int>::max();
+    auto swarm = dptune::pso::Islands::Create(setup.bounds, options, {islands, migration});
+    if (!swarm.ok()) {
+      std::fprintf(stderr, "optimizer_bench: %s\n", swarm.status().message().c_str());
+      std::exit(1);
+    }
+    Run r;
+    const long per_iteration =
+        (static_cast<long>(swarm->Ask().size()) + slots - 1) / static_cast<long>(slots);
+    while (swarm->CheckStop(0.0) == dptune::pso::StopReason::kNone &&
+           (max_rounds == 0 || r.rounds + per_iteration <= max_rounds)) {
+      const std::vector<double> costs = objective.Costs(swarm->Ask());
+      swarm->Tell(costs);
+      r.rounds += per_iteration;
+      r.evaluations += static_cast<long>(costs.size());
+    }
+    r.best = swarm->best_cost();
+    return r;
+  };
+  for (int slots : slot_counts) {
+    std::vector<Run> one, many;
+    for (int seed = 1; seed <= seeds; ++seed) one.push_back(run(1, static_cast<uint64_t>(seed), slots, 0));
+    std::vector<double> rounds;
+    for (const Run& r : one) rounds.push_back(static_cast<double>(r.rounds));
+    const long budget = static_cast<long>(Median(rounds));
+    for (int seed = 1; seed <= seeds; ++seed) {
+      many.push_back(run(k, static_cast<uint64_t>(seed), slots, budget));
+    }
+    double best_known = kInf;
+    for (const auto* runs : {&one, &many}) {
+      for (const Run& r : *runs) best_known = std::min(best_known, r.best);
+    }
+    std::printf("\n### islands study: %d slots, %d gains, swarm %d, %d islands every %d "
+                "iterations, equal wall time = %ld rounds\n\n",
+                slots, setup.bounds.dimension(), setup.swarm.swarm_size, k, migration, budget);
+    std::printf("| run | best: median | min | max | gap of the median to the best seen | "
+                "evaluations (median) | slot use |\n|---|---|---|---|---|---|---|\n");
+    for (const auto& [name, runs] :
+         {std::pair{std::string("1 swarm, own stop"), &one},
+          std::pair{std::to_string(k) + " islands, same rounds", &many}}) {
+      std::vector<double> best, evals;
+      double slot_use = 0.0;
+      for (const Run& r : *runs) {
+        best.push_back(r.best);
+        evals.push_back(static_cast<double>(r.evaluations));
+        slot_use += static_cast<double>(r.evaluations) / static_cast<double>(r.rounds * slots);
+      }
+      const double median = Median(best);
+      std::printf("| %s | %.10g | %.10g | %.10g | %.2e | %.0f | %.0f %% |\n", name.c_str(), median,
+                  *std::min_element(best.begin(), best.end()),
+                  *std::max_element(best.begin(), best.end()),
+                  (median - best_known) / std::abs(best_known), Median(evals),
+                  100.0 * slot_use / static_cast<double>(runs->size()));
+    }
+    std::fflush(stdout);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -214,7 +292,31 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "episode threads")->check(CLI::Range(1, 64))
       ->capture_default_str();
   app.add_option("--variant", only, "run only variants whose name contains this (repeatable)");
+  int islands = 0;
+  int migration = 10;
+  std::vector<int> slots = {16, 160};
+  app.add_option("--islands", islands,
+                 "instead of the variants: the islands study with this many islands")
+      ->check(CLI::Range(2, 4096));
+  app.add_option("--migration-interval", migration, "islands study: M")
+      ->check(CLI::Range(1, 100000))->capture_default_str();
+  app.add_option("--slots", slots, "islands study: worker slots of the modelled cluster")
+      ->check(CLI::Range(1, 1000000))->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  if (islands > 0) {
+    for (const std::string& path : configs) {
+      auto setup = dptune::LoadRunSetup(path, std::nullopt);
+      if (!setup.ok()) {
+        std::fprintf(stderr, "optimizer_bench: %s\n", setup.status().message().c_str());
+        return 2;
+      }
+      setup->cache = false;
+      Objective objective(*setup, threads);
+      std::printf("\n## %s\n", path.c_str());
+      IslandsStudy(*setup, seeds, slots, islands, migration, objective);
+    }
+    return 0;
+  }
 
   std::vector<Variant> variants = DptuneVariants();
 #ifdef DPTUNE_HAVE_PAGMO

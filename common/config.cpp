@@ -1,6 +1,7 @@
 #include "common/config.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -294,6 +295,93 @@ Status ConvertIntegrator(const pb::Integrator& in, double t_final, const Checker
   return Status::Ok();
 }
 
+
+// Valid UTF-8 (RFC 3629: no overlong forms, no surrogates, at most U+10FFFF).
+bool IsUtf8(std::string_view s) {
+  std::size_t i = 0;
+  while (i < s.size()) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    int extra = 0;
+    unsigned min = 0;
+    unsigned code = 0;
+    if (c < 0x80) {
+      ++i;
+      continue;
+    } else if ((c & 0xE0) == 0xC0) {
+      extra = 1, min = 0x80, code = c & 0x1F;
+    } else if ((c & 0xF0) == 0xE0) {
+      extra = 2, min = 0x800, code = c & 0x0F;
+    } else if ((c & 0xF8) == 0xF0) {
+      extra = 3, min = 0x10000, code = c & 0x07;
+    } else {
+      return false;
+    }
+    if (i + static_cast<std::size_t>(extra) >= s.size()) return false;  // cut short
+    for (int k = 1; k <= extra; ++k) {
+      const auto b = static_cast<unsigned char>(s[i + static_cast<std::size_t>(k)]);
+      if ((b & 0xC0) != 0x80) return false;
+      code = (code << 6) | (b & 0x3F);
+    }
+    if (code < min || code > 0x10FFFF || (code >= 0xD800 && code <= 0xDFFF)) return false;
+    i += static_cast<std::size_t>(extra) + 1;
+  }
+  return true;
+}
+
+// proto3 enums are open and strings are bytes to the text parser: `kind: 77` and a name with
+// invalid UTF-8 both parse. One walk over every field set refuses both, naming the field
+// ("cases[1].integrator.kind = 77: not a value of IntegratorKind (DORMAND_PRINCE, RK4)").
+Status CheckFieldValues(const google::protobuf::Message& message, const std::string& path,
+                        const std::string& source) {
+  using google::protobuf::FieldDescriptor;
+  const google::protobuf::Reflection* reflection = message.GetReflection();
+  std::vector<const FieldDescriptor*> fields;
+  reflection->ListFields(message, &fields);
+  for (const FieldDescriptor* field : fields) {
+    const bool repeated = field->is_repeated();
+    const int n = repeated ? reflection->FieldSize(message, field) : 1;
+    for (int i = 0; i < n; ++i) {
+      const std::string name = (path.empty() ? "" : path + ".") + field->name() +
+                               (repeated ? "[" + std::to_string(i) + "]" : "");
+      switch (field->cpp_type()) {
+        case FieldDescriptor::CPPTYPE_ENUM: {
+          const int value = repeated ? reflection->GetRepeatedEnumValue(message, field, i)
+                                     : reflection->GetEnumValue(message, field);
+          const google::protobuf::EnumDescriptor* type = field->enum_type();
+          if (type->FindValueByNumber(value) == nullptr) {
+            std::string allowed;
+            for (int v = 0; v < type->value_count(); ++v) {
+              if (type->value(v)->number() == 0) continue;  // *_UNSPECIFIED: leave it out
+              allowed += (allowed.empty() ? "" : ", ") + type->value(v)->name();
+            }
+            return InvalidArgument(source + ": " + name + " = " + std::to_string(value) +
+                                   ": not a value of " + type->name() + " (" + allowed + ")");
+          }
+          break;
+        }
+        case FieldDescriptor::CPPTYPE_STRING: {
+          const std::string value = repeated ? reflection->GetRepeatedString(message, field, i)
+                                             : reflection->GetString(message, field);
+          if (!IsUtf8(value)) {
+            return InvalidArgument(source + ": " + name + ": not valid UTF-8 text");
+          }
+          break;
+        }
+        case FieldDescriptor::CPPTYPE_MESSAGE: {
+          const google::protobuf::Message& sub =
+              repeated ? reflection->GetRepeatedMessage(message, field, i)
+                       : reflection->GetMessage(message, field);
+          DPTUNE_RETURN_IF_ERROR(CheckFieldValues(sub, name, source));
+          break;
+        }
+        default:
+          break;
+      }
+    }
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 Expected<pb::RunConfig> ParseConfigText(std::string_view text, const std::string& source) {
@@ -304,16 +392,40 @@ Expected<pb::RunConfig> ParseConfigText(std::string_view text, const std::string
   if (!parser.ParseFromString(std::string(text), &config)) {
     return InvalidArgument(source + ":" + (errors.error.empty() ? "parse error" : errors.error));
   }
+  DPTUNE_RETURN_IF_ERROR(CheckFieldValues(config, "", source));
   return config;
 }
 
 Expected<pb::RunConfig> LoadConfigFile(const std::string& path) {
+  // A config is a small regular file: a directory, /dev/zero or a FIFO is refused before it is
+  // read, and so is anything larger than kMaxConfigBytes.
+  std::error_code error;
+  const auto status = std::filesystem::status(path, error);
+  if (error || !std::filesystem::exists(status)) {
+    return InvalidArgument(path + ": cannot open config file: no such file");
+  }
+  if (std::filesystem::is_directory(status)) {
+    return InvalidArgument(path + ": is a directory: -c takes a config file (.textproto)");
+  }
+  if (!std::filesystem::is_regular_file(status)) {
+    return InvalidArgument(path + ": not a regular file: -c takes a config file (.textproto)");
+  }
+  const auto size = std::filesystem::file_size(path, error);
+  if (!error && size > kMaxConfigBytes) {
+    return InvalidArgument(path + ": " + std::to_string(size) + " bytes: a config file may have " +
+                           "at most " + std::to_string(kMaxConfigBytes) + " bytes");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) return InvalidArgument(path + ": cannot open config file");
-  std::ostringstream text;
-  text << in.rdbuf();
+  std::string text(kMaxConfigBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
   if (in.bad()) return InvalidArgument(path + ": read error");
-  return ParseConfigText(text.str(), path);
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > kMaxConfigBytes) {  // it grew after the size check
+    return InvalidArgument(path + ": a config file may have at most " +
+                           std::to_string(kMaxConfigBytes) + " bytes");
+  }
+  return ParseConfigText(text, path);
 }
 
 std::string_view PaperConfigText() { return kPaperConfigText; }

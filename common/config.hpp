@@ -21,9 +21,13 @@ struct SearchParameter {
   double upper = 0.0;
 };
 
-/// Parses protobuf text format. Errors name the source, line and column.
+/// The largest config file LoadConfigFile reads (the shipped ones are < 4 KiB).
+inline constexpr std::size_t kMaxConfigBytes = 1 << 20;
+
+/// Parses protobuf text format. Errors name the source, line and column. Enum numbers the schema
+/// does not declare and strings that are not UTF-8 are refused, naming the field.
 Expected<pb::RunConfig> ParseConfigText(std::string_view text, const std::string& source);
-/// Reads and parses a config file.
+/// Reads and parses a config file: a regular file of at most kMaxConfigBytes.
 Expected<pb::RunConfig> LoadConfigFile(const std::string& path);
 /// The paper's Section 5 configuration (configs/paper.textproto, embedded at build time).
 pb::RunConfig PaperConfig();

@@ -1,4 +1,6 @@
 // Config parsing and validation: every rule has a test that checks its message.
+#include <filesystem>
+#include <fstream>
 #include <string>
 
 #include <gmock/gmock.h>
@@ -75,6 +77,42 @@ TEST(ConfigTest, MissingFile) {
   auto config = LoadConfigFile("/nonexistent/dir/x.textproto");
   ASSERT_FALSE(config.ok());
   EXPECT_THAT(config.status().message(), HasSubstr("/nonexistent/dir/x.textproto: cannot open"));
+}
+
+// A config file is a small regular file; a directory, a device or a huge file is refused before
+// it is read (issue 12: `-c /dev/zero` read for 37 s, `-c DIR` said "no free gains").
+TEST(ConfigTest, OnlySmallRegularFilesAreRead) {
+  EXPECT_THAT(LoadConfigFile("/tmp").status().message(), HasSubstr("/tmp: is a directory"));
+  EXPECT_THAT(LoadConfigFile("/dev/zero").status().message(),
+              HasSubstr("/dev/zero: not a regular file"));
+  const std::string big = ::testing::TempDir() + "/dptune-big.textproto";
+  std::ofstream(big) << std::string(kMaxConfigBytes + 1, ' ');
+  EXPECT_THAT(LoadConfigFile(big).status().message(),
+              HasSubstr("bytes: a config file may have at most 1048576 bytes"));
+  std::filesystem::remove(big);
+}
+
+// Every enum of the schema is open in proto3 (a number it does not declare parses), and the text
+// parser takes any bytes into a string: one walk over the parsed config refuses both, by field.
+TEST(ConfigTest, UndeclaredEnumNumbersAndBadUtf8AreRefusedByField) {
+  auto error = [](const std::string& text) {
+    auto config = ParseConfigText(text, "e.textproto");
+    return config.ok() ? std::string("accepted") : config.status().message();
+  };
+  EXPECT_EQ(error("controller { kind: 77 }"),
+            "e.textproto: controller.kind = 77: not a value of ControllerKind (MODIFIED, ORIGINAL)");
+  EXPECT_THAT(error("integrator { kind: 77 }"), HasSubstr("integrator.kind = 77: not a value of"));
+  EXPECT_THAT(error("cost { aggregation: 77 }"), HasSubstr("cost.aggregation = 77"));
+  EXPECT_THAT(error("cost { objectives: [ISE, 9] }"), HasSubstr("cost.objectives[1] = 9"));
+  EXPECT_THAT(error("optimizer { variant: 77 }"), HasSubstr("optimizer.variant = 77"));
+  EXPECT_THAT(error("optimizer { initial_velocity: 77 }"),
+              HasSubstr("optimizer.initial_velocity = 77"));
+  EXPECT_THAT(error("cases { disturbance { phase { sinusoid { axis: 5 } } } }"),
+              HasSubstr("cases[0].disturbance.phase[0].sinusoid[0].axis = 5"));
+  EXPECT_EQ(error("name: \"ship\xff\""), "e.textproto: name: not valid UTF-8 text");
+  EXPECT_THAT(error("search { name: \"kq1\xc0\x80\" }"), HasSubstr("search[0].name: not valid"));
+  EXPECT_THAT(error("name: \"\xed\xa0\x80\""), HasSubstr("not valid UTF-8"));  // a surrogate
+  EXPECT_EQ(error("name: \"Sj\xc3\xb8 \xe2\x86\x92 \xf0\x9f\x9a\xa2\""), "accepted");
 }
 
 TEST(ConfigTest, MassWrongSize) {
@@ -174,7 +212,7 @@ TEST(ConfigTest, SinusoidRules) {
     EXPECT_THAT(EpisodeError(std::string("disturbance { phase { sinusoid { axis: ") + axis +
                              " amplitude: 1 frequency_hz: 0.01 } } }"),
                 HasSubstr(std::string("disturbance.phase[0].sinusoid[0].axis = ") + axis +
-                          ": must be X, Y or PSI"));
+                          ": not a value of Axis (X, Y, PSI)"));
   }
   EXPECT_THAT(
       EpisodeError("disturbance { phase { sinusoid { axis: X frequency_hz: -1 } } }"),
