@@ -48,15 +48,27 @@ Status SwarmOptions::Validate(const Bounds& bounds, std::span<const std::string>
     }
   }
 
-  // Swarm and velocity rule.
-  if (swarm_size < 2) return Bad("swarm_size", std::to_string(swarm_size), "must be >= 2");
-  if (!std::isfinite(inertia)) return Bad("inertia", Num(inertia), "must be finite");
-  if (!std::isfinite(c1)) return Bad("c1", Num(c1), "must be finite");
-  if (!std::isfinite(c2)) return Bad("c2", Num(c2), "must be finite");
+  // Swarm and velocity rule. The upper limits keep a typo from taking the machine (a swarm of
+  // 1e9 particles aborted in allocation) while staying far beyond any useful setting.
+  if (swarm_size < 2 || swarm_size > kMaxSwarmSize) {
+    return Bad("swarm_size", std::to_string(swarm_size),
+               "must be in [2, " + std::to_string(kMaxSwarmSize) + "]");
+  }
+  // |w| > 10 or c > 10 sends every particle to the bounds at once: a typo, not a setting.
+  if (!(std::abs(inertia) <= kMaxWeight)) {
+    return Bad("inertia", Num(inertia), "must be in [-10, 10] (the paper's 0.729)");
+  }
+  if (!(c1 >= 0.0 && c1 <= kMaxWeight)) {
+    return Bad("c1", Num(c1), "must be in [0, 10] (the paper's 1.494)");
+  }
+  if (!(c2 >= 0.0 && c2 <= kMaxWeight)) {
+    return Bad("c2", Num(c2), "must be in [0, 10] (the paper's 1.494)");
+  }
 
   // Stopping rules.
-  if (max_iterations < 1) {
-    return Bad("max_iterations", std::to_string(max_iterations), "must be >= 1");
+  if (max_iterations < 1 || max_iterations > kMaxIterations) {
+    return Bad("max_iterations", std::to_string(max_iterations),
+               "must be in [1, " + std::to_string(kMaxIterations) + "]");
   }
   if (!(function_tolerance >= 0.0) || std::isinf(function_tolerance)) {
     return Bad("function_tolerance", Num(function_tolerance), "must be finite and >= 0");
@@ -99,8 +111,12 @@ Status SwarmOptions::Validate(const Bounds& bounds, std::span<const std::string>
   if (!(min_neighbors_fraction > 0.0 && min_neighbors_fraction <= 1.0)) {
     return Bad("min_neighbors_fraction", Num(min_neighbors_fraction), "must be in (0, 1]");
   }
-  if (!std::isfinite(inertia_min)) return Bad("inertia_min", Num(inertia_min), "must be finite");
-  if (!std::isfinite(inertia_max)) return Bad("inertia_max", Num(inertia_max), "must be finite");
+  if (!(std::abs(inertia_min) <= kMaxWeight)) {
+    return Bad("inertia_min", Num(inertia_min), "must be in [-10, 10]");
+  }
+  if (!(std::abs(inertia_max) <= kMaxWeight)) {
+    return Bad("inertia_max", Num(inertia_max), "must be in [-10, 10]");
+  }
   if (!(inertia_min <= inertia_max)) {
     return Bad("inertia_min", Num(inertia_min),
                "must be <= optimizer.inertia_max = " + Num(inertia_max));

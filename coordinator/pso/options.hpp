@@ -67,6 +67,11 @@ enum class InitialVelocity {
   kZero,
 };
 
+/// Limits every swarm option is checked against (SwarmOptions::Validate).
+inline constexpr int kMaxSwarmSize = 65536;
+inline constexpr int kMaxIterations = 10'000'000;
+inline constexpr double kMaxWeight = 10.0;  ///< |inertia|, c1, c2
+
 /// Options of a Swarm. The defaults are the paper's set-up (Ryalat et al. 2020) and MATLAB's
 /// defaults where the paper says nothing.
 struct SwarmOptions {

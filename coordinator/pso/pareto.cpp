@@ -134,13 +134,19 @@ Status MopsoOptions::Validate(const Bounds& bounds, int objectives) const {
   if (!std::isfinite(c1)) return fail("c1", c1, "must be finite");
   if (!std::isfinite(c2)) return fail("c2", c2, "must be finite");
   if (max_iterations < 1) return fail("max_iterations", max_iterations, "must be >= 1");
-  if (archive_size < 1) return fail("archive_size", archive_size, "must be >= 1");
+  if (archive_size < 1 || archive_size > kMaxSwarmSize) {
+    return fail("archive_size", archive_size, "must be in [1, 65536]");
+  }
   if (!(mutation_rate >= 0.0 && mutation_rate <= 1.0)) {
     return fail("mutation_rate", mutation_rate, "must be in [0, 1]");
   }
-  SwarmOptions scalar;
+  SwarmOptions scalar;  // the box, size, weight and iteration rules are the same
   scalar.swarm_size = swarm_size;
-  return scalar.Validate(bounds);  // the box rules are the same
+  scalar.inertia = inertia;
+  scalar.c1 = c1;
+  scalar.c2 = c2;
+  scalar.max_iterations = max_iterations;
+  return scalar.Validate(bounds);
 }
 
 MultiObjectiveSwarm::MultiObjectiveSwarm(Bounds bounds, MopsoOptions options, int objectives)

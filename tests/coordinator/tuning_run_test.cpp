@@ -288,21 +288,32 @@ TEST(TuningRunTest, InvalidOptimizerOptionsAreRefusedWithTheField) {
   };
   using ::testing::HasSubstr;
   EXPECT_THAT(bad("optimizer { swarm_size: 1 }"),
-              HasSubstr("my.textproto: optimizer.swarm_size = 1: must be >= 2"));
+              HasSubstr("my.textproto: optimizer.swarm_size = 1: must be in [2, 65536]"));
   EXPECT_THAT(bad("optimizer { inertia: nan }"), HasSubstr("optimizer.inertia"));
   EXPECT_THAT(bad("optimizer { c1: inf }"), HasSubstr("optimizer.c1"));
   EXPECT_THAT(bad("optimizer { max_iterations: 0 }"), HasSubstr("optimizer.max_iterations"));
   EXPECT_THAT(bad("optimizer { max_stall_iterations: 0 }"), HasSubstr("optimizer.max_stall_iterations"));
   EXPECT_THAT(bad("optimizer { function_tolerance: -1 }"), HasSubstr("optimizer.function_tolerance"));
-  // Open enums: numbers the schema does not know parse, and are refused with the field.
-  EXPECT_THAT(bad("optimizer { variant: 77 }"),
-              HasSubstr("optimizer.variant = 77: not a known value: must be GBEST or MATLAB"));
-  EXPECT_THAT(bad("optimizer { initial_velocity: 9 }"), HasSubstr("optimizer.initial_velocity = 9"));
-  EXPECT_THAT(bad("optimizer { bounds: 77 }"),
-              HasSubstr("optimizer.bounds = 77: not a known value: must be CLAMP, REFLECT or"));
-  EXPECT_THAT(bad("optimizer { topology: -3 }"), HasSubstr("optimizer.topology = -3"));
   EXPECT_THAT(bad("optimizer { variant: MATLAB topology: RING }"),
               HasSubstr("optimizer.topology = RING: the MATLAB variant draws its own"));
+  // Open enums: a config text with `variant: 77` is refused by the parser (config_test); one built
+  // in code reaches the set-up, which refuses it too.
+  auto refused = [](auto set) {
+    pb::RunConfig config = PaperConfig();
+    set(*config.mutable_optimizer());
+    auto setup = MakeRunSetup(config, "code", std::nullopt);
+    return setup.ok() ? std::string("accepted") : setup.status().message();
+  };
+  EXPECT_THAT(refused([](pb::Optimizer& o) { o.set_variant(static_cast<pb::PsoVariant>(77)); }),
+              HasSubstr("optimizer.variant = 77: not a known value: must be GBEST or MATLAB"));
+  EXPECT_THAT(refused([](pb::Optimizer& o) {
+                o.set_initial_velocity(static_cast<pb::InitialVelocity>(9));
+              }),
+              HasSubstr("optimizer.initial_velocity = 9"));
+  EXPECT_THAT(refused([](pb::Optimizer& o) { o.set_bounds(static_cast<pb::BoundHandling>(77)); }),
+              HasSubstr("optimizer.bounds = 77: not a known value: must be CLAMP, REFLECT or"));
+  EXPECT_THAT(refused([](pb::Optimizer& o) { o.set_topology(static_cast<pb::Topology>(-3)); }),
+              HasSubstr("optimizer.topology = -3"));
 }
 
 TEST(TuningRunTest, BoundsAndTopologyReachTheSwarm) {

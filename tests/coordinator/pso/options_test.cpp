@@ -67,31 +67,43 @@ TEST(SwarmOptionsValidate, WithoutNamesUsesIndexOnly) {
 TEST(SwarmOptionsValidate, SwarmSize) {
   SwarmOptions options;
   options.swarm_size = 1;
-  EXPECT_THAT(Error(options), HasSubstr("optimizer.swarm_size = 1: must be >= 2"));
+  EXPECT_THAT(Error(options), HasSubstr("optimizer.swarm_size = 1: must be in [2, 65536]"));
+  options.swarm_size = 1000000000;  // aborted in allocation before the limit (issue 12)
+  EXPECT_THAT(Error(options), HasSubstr("optimizer.swarm_size = 1000000000: must be in [2, 65536]"));
 }
 
 TEST(SwarmOptionsValidate, Inertia) {
   SwarmOptions options;
   options.inertia = kNaN;
-  EXPECT_THAT(Error(options), HasSubstr("optimizer.inertia = nan: must be finite"));
+  EXPECT_THAT(Error(options), HasSubstr("optimizer.inertia = nan: must be in [-10, 10]"));
+  options.inertia = -1e300;
+  EXPECT_THAT(Error(options), HasSubstr("optimizer.inertia = -1e+300: must be in [-10, 10]"));
 }
 
 TEST(SwarmOptionsValidate, C1) {
   SwarmOptions options;
   options.c1 = kInf;
-  EXPECT_THAT(Error(options), HasSubstr("optimizer.c1 = inf: must be finite"));
+  EXPECT_THAT(Error(options), HasSubstr("optimizer.c1 = inf: must be in [0, 10]"));
+  options.c1 = -1e300;  // was accepted (issue 12)
+  EXPECT_THAT(Error(options), HasSubstr("optimizer.c1 = -1e+300: must be in [0, 10]"));
+  options.c1 = 0.0;  // no self term: allowed
+  EXPECT_TRUE(options.Validate(kBox, kNames).ok());
 }
 
 TEST(SwarmOptionsValidate, C2) {
   SwarmOptions options;
   options.c2 = -kInf;
-  EXPECT_THAT(Error(options), HasSubstr("optimizer.c2 = -inf: must be finite"));
+  EXPECT_THAT(Error(options), HasSubstr("optimizer.c2 = -inf: must be in [0, 10]"));
+  options.c2 = 10.5;
+  EXPECT_THAT(Error(options), HasSubstr("optimizer.c2 = 10.5: must be in [0, 10]"));
 }
 
 TEST(SwarmOptionsValidate, MaxIterations) {
   SwarmOptions options;
   options.max_iterations = 0;
-  EXPECT_THAT(Error(options), HasSubstr("optimizer.max_iterations = 0: must be >= 1"));
+  EXPECT_THAT(Error(options), HasSubstr("optimizer.max_iterations = 0: must be in [1, 10000000]"));
+  options.max_iterations = 10000001;
+  EXPECT_THAT(Error(options), HasSubstr("optimizer.max_iterations = 10000001: must be in"));
 }
 
 TEST(SwarmOptionsValidate, FunctionTolerance) {
@@ -163,10 +175,10 @@ TEST(SwarmOptionsValidate, InertiaRangeOrder) {
 TEST(SwarmOptionsValidate, InertiaRangeFinite) {
   SwarmOptions options;
   options.inertia_max = kInf;
-  EXPECT_THAT(Error(options), HasSubstr("optimizer.inertia_max = inf: must be finite"));
+  EXPECT_THAT(Error(options), HasSubstr("optimizer.inertia_max = inf: must be in [-10, 10]"));
   options.inertia_max = 1.1;
   options.inertia_min = kNaN;
-  EXPECT_THAT(Error(options), HasSubstr("optimizer.inertia_min = nan: must be finite"));
+  EXPECT_THAT(Error(options), HasSubstr("optimizer.inertia_min = nan: must be in [-10, 10]"));
 }
 
 TEST(SwarmOptionsValidate, InertiaRangeMixedSigns) {

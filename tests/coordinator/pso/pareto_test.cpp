@@ -132,7 +132,7 @@ TEST(MopsoTest, InvalidOptions) {
   MopsoOptions options;
   EXPECT_NE(options.Validate(bounds, 1).message().find("optimizer.objectives = 1"), std::string::npos);
   options.archive_size = 0;
-  EXPECT_NE(options.Validate(bounds, 2).message().find("optimizer.archive_size = 0: must be >= 1"),
+  EXPECT_NE(options.Validate(bounds, 2).message().find("optimizer.archive_size = 0: must be in [1, 65536]"),
             std::string::npos);
 }
 
