@@ -10,6 +10,7 @@
 #include "app/commands.hpp"
 #include "app/dds_common.hpp"
 #include "common/files.hpp"
+#include "common/run_id.hpp"
 #include "coordinator/pso/pareto.hpp"
 
 namespace dptune::app {
@@ -163,6 +164,9 @@ int BestFromDir(const BestCommandOptions& o) {
 }
 
 int RunBest(const BestCommandOptions& o) {
+  if (!o.run_id.empty()) {
+    if (Status s = CheckRunId(o.run_id); !s.ok()) return Fail(s);
+  }
   if (!o.dir.empty()) return BestFromDir(o);
   if (!o.weights.empty()) {
     return Fail(InvalidArgument("--weights picks from a finished multi-objective run's pareto.csv: "

@@ -1,11 +1,13 @@
 #include "app/run_common.hpp"
 
+#include <charconv>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <thread>
 
 #include "app/commands.hpp"
+#include "common/run_id.hpp"
 
 namespace dptune::app {
 namespace {
@@ -25,14 +27,31 @@ void AddTuningOptions(CLI::App& cmd, RunCommandOptions& o) {
   cmd.add_option("-c,--config", o.config_path,
                  "Run configuration (protobuf text format); default: the paper's "
                  "(configs/paper.textproto)");
-  cmd.add_option("--seed", o.seed, "Seed of the swarm's random engine (overrides optimizer.seed)");
+  // A decimal 0..2^64-1, exactly: CLI11 would wrap "-1" to 2^64-1.
+  cmd.add_option_function<std::string>(
+         "--seed",
+         [&o](const std::string& text) {
+           uint64_t value = 0;
+           const char* end = text.data() + text.size();
+           const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+           if (text.empty() || ec != std::errc() || ptr != end) {
+             throw CLI::ValidationError("--seed", "'" + text +
+                                                      "': must be a whole number from 0 to "
+                                                      "18446744073709551615");
+           }
+           o.seed = value;
+         },
+         "Seed of the swarm's random engine, 0 to 2^64-1 (overrides optimizer.seed)")
+      ->type_name("UINT64");
   cmd.add_option("-o,--output", o.output_dir, "Results directory (default: results/<run-id>)");
   cmd.add_option("--run-id", o.run_id, "Run id (default: UTC time stamp and 4 random hex digits)");
   cmd.add_option("--resume", o.resume_dir,
                  "Continue the interrupted run in this results directory from its checkpoint.pb "
                  "(with its own config.textproto unless -c is given)")
       ->check(CLI::ExistingDirectory);
-  cmd.add_flag("-q,--quiet", o.quiet, "No progress lines");
+  cmd.add_flag("-q,--quiet", o.quiet, "No progress lines (warnings and errors are still shown)");
+  cmd.add_flag("--force", o.force,
+               "Write into an -o directory that already holds another run's results");
 }
 
 std::string ConfigPathOf(const RunCommandOptions& o) {
@@ -43,6 +62,9 @@ std::string ConfigPathOf(const RunCommandOptions& o) {
 Expected<TuningRunOptions> MakeTuningRunOptions(const RunCommandOptions& o) {
   TuningRunOptions options;
   options.stop_requested = &g_stop_requested;
+  if (!o.run_id.empty()) {
+    if (Status s = CheckRunId(o.run_id); !s.ok()) return s;
+  }
   if (!o.resume_dir.empty()) {
     if (!o.output_dir.empty() && o.output_dir != o.resume_dir) {
       return InvalidArgument("--resume " + o.resume_dir + " and -o " + o.output_dir +
@@ -57,6 +79,17 @@ Expected<TuningRunOptions> MakeTuningRunOptions(const RunCommandOptions& o) {
   options.output_dir =
       o.output_dir.empty() ? (std::filesystem::path("results") / options.run_id).string()
                            : o.output_dir;
+  // A directory holding a run's results is continued by --resume only; anything else would
+  // overwrite them (or mix two runs' rows), so it takes --force.
+  std::error_code error;
+  for (const char* file : {"checkpoint.pb", "history.csv", "evaluations.csv", "best.json"}) {
+    if (!o.force && std::filesystem::exists(std::filesystem::path(options.output_dir) / file,
+                                            error)) {
+      return InvalidArgument("-o " + options.output_dir + ": holds the results of a run (" +
+                             file + "); continue it with --resume " + options.output_dir +
+                             ", or overwrite it with --force");
+    }
+  }
   return options;
 }
 

@@ -15,6 +15,7 @@ namespace dptune::app {
 struct RunCommandOptions {
   std::string config_path;
   std::optional<uint64_t> seed;
+  bool force = false;  ///< --force: -o may hold another run's results
   std::string output_dir;
   std::string run_id;
   std::string resume_dir;

@@ -1,5 +1,6 @@
 #include "common/config.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -607,6 +608,7 @@ Expected<std::vector<SearchParameter>> ToSearchSpace(const pb::RunConfig& config
 Status ApplyGainAssignments(std::string_view text, sim::ControllerGains& gains) {
   std::string item;
   std::istringstream in{std::string(text)};
+  std::set<std::string> seen;
   while (std::getline(in, item, ',')) {
     if (item.empty()) continue;
     const auto eq = item.find('=');
@@ -619,16 +621,18 @@ Status ApplyGainAssignments(std::string_view text, sim::ControllerGains& gains) 
       return InvalidArgument("--gains: \"" + name +
                              "\": unknown gain (expected kq1..kq3, kp1..kp3, ki1..ki3 or c1..c3)");
     }
-    const std::string value = item.substr(eq + 1);
-    size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(value, &used);
-    } catch (const std::exception&) {
-      used = 0;
+    if (!seen.insert(name).second) {
+      return InvalidArgument("--gains: " + name + " is given twice");
     }
-    if (used == 0 || used != value.size() || !std::isfinite(v)) {
-      return InvalidArgument("--gains: " + name + " = \"" + value + "\": not a finite number");
+    // Decimal only (from_chars takes no hex and no locale): "0x10" is refused, not read as 16.
+    const std::string value = item.substr(eq + 1);
+    const char* begin = value.data() + (value.starts_with('+') ? 1 : 0);
+    const char* end = value.data() + value.size();
+    double v = 0.0;
+    const auto [ptr, ec] = std::from_chars(begin, end, v, std::chars_format::general);
+    if (begin == end || ec != std::errc() || ptr != end || !std::isfinite(v)) {
+      return InvalidArgument("--gains: " + name + " = \"" + value +
+                             "\": not a finite decimal number");
     }
     *slot = v;
   }

@@ -439,6 +439,12 @@ Status StartResultsFiles(const fs::path& dir, const RunSetup& setup, const Swarm
                          CsvAppender& evaluations_csv) {
   if (resume) {
     const pb::Checkpoint& checkpoint = started.checkpoint;
+    if (!result.run_id.empty() && !checkpoint.run_id().empty() &&
+        result.run_id != checkpoint.run_id()) {
+      return InvalidArgument("--run-id " + result.run_id + ": " + (dir / "checkpoint.pb").string() +
+                             " is of run " + checkpoint.run_id() +
+                             " (a resumed run keeps its id; leave --run-id out)");
+    }
     if (!checkpoint.run_id().empty()) result.run_id = checkpoint.run_id();
     counters.evaluations = checkpoint.evaluations();
     counters.hits_before = checkpoint.cache_hits();

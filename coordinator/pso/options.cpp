@@ -66,9 +66,9 @@ Status SwarmOptions::Validate(const Bounds& bounds, std::span<const std::string>
   }
 
   // Stopping rules.
-  if (max_iterations < 1 || max_iterations > kMaxIterations) {
+  if (max_iterations < 1 || max_iterations > kMaxIterationCount) {
     return Bad("max_iterations", std::to_string(max_iterations),
-               "must be in [1, " + std::to_string(kMaxIterations) + "]");
+               "must be in [1, " + std::to_string(kMaxIterationCount) + "]");
   }
   if (!(function_tolerance >= 0.0) || std::isinf(function_tolerance)) {
     return Bad("function_tolerance", Num(function_tolerance), "must be finite and >= 0");

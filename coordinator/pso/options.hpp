@@ -69,7 +69,7 @@ enum class InitialVelocity {
 
 /// Limits every swarm option is checked against (SwarmOptions::Validate).
 inline constexpr int kMaxSwarmSize = 65536;
-inline constexpr int kMaxIterations = 10'000'000;
+inline constexpr int kMaxIterationCount = 10'000'000;
 inline constexpr double kMaxWeight = 10.0;  ///< |inertia|, c1, c2
 
 /// Options of a Swarm. The defaults are the paper's set-up (Ryalat et al. 2020) and MATLAB's

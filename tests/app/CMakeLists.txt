@@ -10,3 +10,9 @@ dptune_add_test(app_run_test SOURCES run_test.cpp cli_runner.cpp
 target_compile_definitions(app_run_test PRIVATE DPTUNE_BIN="$<TARGET_FILE:dptune>"
   DPTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(app_run_test dptune)
+
+dptune_add_test(app_bad_input_test SOURCES bad_input_test.cpp cli_runner.cpp
+  LIBS GTest::gmock LABELS cli)
+target_compile_definitions(app_bad_input_test PRIVATE DPTUNE_BIN="$<TARGET_FILE:dptune>"
+  DPTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(app_bad_input_test dptune)

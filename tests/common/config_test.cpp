@@ -244,8 +244,17 @@ TEST(ConfigTest, GainAssignments) {
   EXPECT_THAT(ApplyGainAssignments("kq9=1", gains).message(), HasSubstr("\"kq9\": unknown gain"));
   EXPECT_THAT(ApplyGainAssignments("kq1", gains).message(), HasSubstr("expected name=value"));
   EXPECT_THAT(ApplyGainAssignments("kq1=abc", gains).message(),
-              HasSubstr("kq1 = \"abc\": not a finite number"));
-  EXPECT_THAT(ApplyGainAssignments("kq1=1e999", gains).message(), HasSubstr("not a finite number"));
+              HasSubstr("kq1 = \"abc\": not a finite decimal number"));
+  EXPECT_THAT(ApplyGainAssignments("kq1=1e999", gains).message(),
+              HasSubstr("not a finite decimal number"));
+  // Issue 12: hex was read (0x10 = 16) and a repeated name kept the last value.
+  EXPECT_THAT(ApplyGainAssignments("kq1=0x10", gains).message(),
+              HasSubstr("kq1 = \"0x10\": not a finite decimal number"));
+  EXPECT_THAT(ApplyGainAssignments("kq1=1,kq1=2", gains).message(),
+              HasSubstr("--gains: kq1 is given twice"));
+  EXPECT_THAT(ApplyGainAssignments("kq1=nan", gains).message(), HasSubstr("not a finite"));
+  ASSERT_TRUE(ApplyGainAssignments("kp1=+2.5e-1,kp2=-0", gains).ok());
+  EXPECT_EQ(gains.kp[0], 0.25);
 }
 
 TEST(ConfigTest, HashIsStableAndSensitive) {

@@ -1,0 +1,122 @@
+// Hostile and mistaken input, as issue 12 tried it: every case is a real `dptune` process that must
+// end with exit 2 and a message naming what is wrong, never a signal, a hang or a changed value.
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "tests/app/cli_runner.hpp"
+
+namespace dptune::testing {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+struct BadInput {
+  const char* name;
+  const char* config;  ///< written to DIR/c.textproto when not null; "%C" in args names it
+  std::string args;    ///< "%D" is the test's directory
+  const char* message;
+};
+
+std::string Expand(std::string text, const std::string& dir) {
+  for (std::size_t at; (at = text.find("%C")) != std::string::npos;) {
+    text.replace(at, 2, dir + "/c.textproto");
+  }
+  for (std::size_t at; (at = text.find("%D")) != std::string::npos;) text.replace(at, 2, dir);
+  return text;
+}
+
+// Quick to refuse: none of these simulates anything.
+const std::vector<BadInput> kCases = {
+    // Open enums and bytes (class 6), anywhere in the config.
+    {"controller kind 77", "controller { kind: 77 }", "simulate -c %C",
+     "controller.kind = 77: not a value of ControllerKind"},
+    {"integrator kind 77", "integrator { kind: 77 }", "run --in-process -c %C",
+     "integrator.kind = 77: not a value of IntegratorKind"},
+    {"aggregation 77", "cost { aggregation: 77 }", "run --in-process -c %C",
+     "cost.aggregation = 77"},
+    {"variant 77", "optimizer { variant: 77 }", "run --in-process -c %C", "optimizer.variant = 77"},
+    {"initial_velocity 77", "optimizer { initial_velocity: 77 }", "run --in-process -c %C",
+     "optimizer.initial_velocity = 77"},
+    {"bounds 77", "optimizer { bounds: 77 }", "run --in-process -c %C", "optimizer.bounds = 77"},
+    {"name not UTF-8", "name: \"ship\\xff\"", "run --in-process -c %C",
+     "name: not valid UTF-8 text"},
+    {"c1 -1e300", "optimizer { c1: -1e300 }", "run --in-process -c %C",
+     "optimizer.c1 = -1e+300: must be in [0, 10]"},
+    {"MATLAB with a ring", "optimizer { variant: MATLAB topology: RING }", "run --in-process -c %C",
+     "optimizer.topology = RING: the MATLAB variant"},
+    // Sizes (class 4).
+    {"swarm of 1e9", "optimizer { swarm_size: 1000000000 }", "run --in-process -c %C",
+     "optimizer.swarm_size = 1000000000: must be in [2, 65536]"},
+    {"islands 0", "optimizer { islands: 0 }", "run --in-process -c %C",
+     "optimizer.islands = 0: must be in [1, 4096]"},
+    {"config is a directory", nullptr, "run --in-process -c %D", "is a directory"},
+    {"config is /dev/zero", nullptr, "simulate -c /dev/zero", "/dev/zero: not a regular file"},
+    // Values the command line used to change (class 6).
+    {"seed -1", nullptr, "run --in-process --seed -1 -o %D/out",
+     "--seed: '-1': must be a whole number"},
+    {"seed 2^64", nullptr, "run --in-process --seed 18446744073709551616 -o %D/out",
+     "must be a whole number from 0 to 18446744073709551615"},
+    {"gains twice", nullptr, "simulate --gains kq1=1,kq1=2", "--gains: kq1 is given twice"},
+    {"gains in hex", nullptr, "simulate --gains kq1=0x10", "not a finite decimal number"},
+    // Names and paths (class 5).
+    {"run id climbs out", nullptr, "run --in-process --run-id ../../evil",
+     "may contain only letters, digits"},
+    {"run id of 70", nullptr,
+     "run --in-process --run-id aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa",
+     "must have 1 to 63 characters (it has 70)"},
+    {"run id ..", nullptr, "best --dir %D --run-id ..", "may not be '.' or '..'"},
+};
+
+class BadInputTest : public ::testing::TestWithParam<BadInput> {};
+
+TEST_P(BadInputTest, ExitsTwoNamingTheProblem) {
+  const BadInput& c = GetParam();
+  const std::string dir = FreshDir("bad-input");
+  // Each config is otherwise valid (one free gain), so the refusal is the case's own.
+  if (c.config != nullptr) {
+    std::ofstream(dir + "/c.textproto") << "search { name: \"kq1\" lower: 0.1 upper: 10 }\n"
+                                        << c.config << "\n";
+  }
+  const CliResult r = RunDptune(Expand(c.args, dir));
+  EXPECT_EQ(r.exit_code, 2) << c.name << "\n" << r.err;
+  EXPECT_THAT(r.err, HasSubstr(c.message)) << c.name;
+  EXPECT_FALSE(fs::exists(dir + "/out")) << "a refused run writes nothing";
+  fs::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, BadInputTest, ::testing::ValuesIn(kCases),
+                         [](const ::testing::TestParamInfo<BadInput>& param) {
+                           std::string name;
+                           for (const char* p = param.param.name; *p != '\0'; ++p) {
+                             name += std::isalnum(static_cast<unsigned char>(*p)) ? *p : '_';
+                           }
+                           return name;
+                         });
+
+// A results directory is reused only by --resume, and a resumed run keeps its id.
+TEST(ResultsDirectoryTest, AnotherRunNeedsForceAndResumeKeepsTheId) {
+  const std::string dir = FreshDir("bad-input-dir");
+  std::ofstream(dir + "/c.textproto")
+      << "search { name: \"kq1\" lower: 0.1 upper: 10 }\n"
+      << "optimizer { max_iterations: 2 swarm_size: 4 }\n";
+  const std::string run = "run --in-process -q -c " + dir + "/c.textproto -o " + dir + "/out";
+  ASSERT_EQ(RunDptune(run + " --run-id first").exit_code, 0);
+  const CliResult again = RunDptune(run);
+  EXPECT_EQ(again.exit_code, 2);
+  EXPECT_THAT(again.err, HasSubstr("holds the results of a run (checkpoint.pb); continue it with "
+                                   "--resume"));
+  const CliResult other = RunDptune("run --in-process -q --resume " + dir + "/out --run-id second");
+  EXPECT_EQ(other.exit_code, 2);
+  EXPECT_THAT(other.err, HasSubstr("is of run first (a resumed run keeps its id"));
+  EXPECT_EQ(RunDptune(run + " --force --run-id third").exit_code, 0);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace dptune::testing
