@@ -1,5 +1,7 @@
 // dptune: PSO tuning of a dynamic IDA-PBC dynamic-positioning controller.
 #include <cstdio>
+#include <exception>
+#include <new>
 
 #include "app/commands.hpp"
 #include "common/logging.hpp"
@@ -35,5 +37,15 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "--log-level %s: unknown level\n", log_level.c_str());
     return 2;
   }
-  return run ? run() : 2;
+  // Nothing unexpected may end in a signal or an uncaught exception: exit 1 with what it was.
+  try {
+    return run ? run() : 2;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "dptune: out of memory\n");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "dptune: internal error: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "dptune: internal error (unknown exception)\n");
+  }
+  return 1;
 }

@@ -279,15 +279,23 @@ Status ConvertIntegrator(const pb::Integrator& in, double t_final, const Checker
     }
     out.dt = in.dt();
   }
-  if (in.has_max_step_size_s()) {
-    DPTUNE_RETURN_IF_ERROR(check.Positive(in.max_step_size_s(), "integrator.max_step_size_s"));
-    out.max_step_s = in.max_step_size_s();
-  }
   if (in.has_max_steps()) {
     if (in.max_steps() < 1) {
       return check.Fail("integrator.max_steps", std::to_string(in.max_steps()), "must be >= 1");
     }
     out.max_steps = in.max_steps();
+  }
+  // RK4 takes t_final / dt steps: more than max_steps can never finish (dt: 1e-300 ground on).
+  if (out.kind == sim::IntegratorKind::kRk4 &&
+      t_final / out.dt > static_cast<double>(out.max_steps)) {
+    return check.Fail("integrator.dt", Num(out.dt),
+                      "scenario.t_final_s / dt = " + Num(t_final / out.dt) +
+                          " RK4 steps: more than integrator.max_steps = " +
+                          std::to_string(out.max_steps));
+  }
+  if (in.has_max_step_size_s()) {
+    DPTUNE_RETURN_IF_ERROR(check.Positive(in.max_step_size_s(), "integrator.max_step_size_s"));
+    out.max_step_s = in.max_step_size_s();
   }
   if (in.has_divergence_bound()) {
     DPTUNE_RETURN_IF_ERROR(check.Positive(in.divergence_bound(), "integrator.divergence_bound"));

@@ -55,6 +55,8 @@ const std::vector<BadInput> kCases = {
      "optimizer.swarm_size = 1000000000: must be in [2, 65536]"},
     {"islands 0", "optimizer { islands: 0 }", "run --in-process -c %C",
      "optimizer.islands = 0: must be in [1, 4096]"},
+    {"RK4 dt 1e-300", "integrator { kind: RK4 dt: 1e-300 }", "simulate -c %C",
+     "RK4 steps: more than integrator.max_steps = 1000000"},
     {"config is a directory", nullptr, "run --in-process -c %D", "is a directory"},
     {"config is /dev/zero", nullptr, "simulate -c /dev/zero", "/dev/zero: not a regular file"},
     // Values the command line used to change (class 6).

@@ -83,10 +83,23 @@ struct Trajectory {
   std::vector<Vec3> tau_commanded;
 };
 
+/// The most samples a recorded trajectory holds (the paper's 1500 s at 0.01 s is 150,001): a longer
+/// episode is recorded on the coarser grid t_final / (kMaxTrajectorySamples - 1), so memory stays
+/// bounded (~26 MB) whatever t_final_s a config gives.
+inline constexpr int64_t kMaxTrajectorySamples = 200'001;
+
 struct EpisodeOptions {
   bool record_trajectory = false;
+  /// Requested grid; see kMaxTrajectorySamples and SampleInterval().
   double sample_interval_s = 0.01;
 };
+
+/// The grid a trajectory of `t_final` is recorded on: `requested`, or coarser so that it has at
+/// most kMaxTrajectorySamples samples.
+inline double SampleInterval(double requested, double t_final) {
+  const double limit = t_final / static_cast<double>(kMaxTrajectorySamples - 1);
+  return requested < limit ? limit : requested;
+}
 
 struct EpisodeResult {
   EpisodeStatus status = EpisodeStatus::kOk;

@@ -106,7 +106,9 @@ template <int N>
 class Recorder {
  public:
   Recorder(const ClosedLoop& loop, const EpisodeOptions& options, double t_final, Trajectory* out)
-      : loop_(loop), interval_(options.sample_interval_s), out_(options.record_trajectory ? out : nullptr) {
+      : loop_(loop),
+        interval_(SampleInterval(options.sample_interval_s, t_final)),
+        out_(options.record_trajectory ? out : nullptr) {
     if (out_ == nullptr) return;
     const auto n = static_cast<size_t>(std::floor(t_final / interval_ + 1e-9)) + 1;
     out_->t.reserve(n);

@@ -51,6 +51,23 @@ TEST(EpisodeTest, TrajectoryGridAndLastSample) {
   EXPECT_GT(r.trajectory.tau.front().norm(), 0.0);
 }
 
+// A recorded trajectory is bounded in memory whatever t_final_s is (issue 12: t_final_s: 1e6 in
+// `simulate` grew to 9 GB): 30,000 s at the requested 0.01 s would be 3,000,001 samples; it is
+// recorded on the coarser grid 30000 / 200000 = 0.15 s, ending exactly at t_final.
+TEST(EpisodeTest, TrajectoryHasAtMostTheSampleLimit) {
+  EXPECT_EQ(SampleInterval(0.01, 1500.0), 0.01);  // the paper's episode keeps its grid
+  EXPECT_EQ(SampleInterval(0.01, 30000.0), 0.15);
+  EpisodeSpec spec;
+  spec.scenario.t_final_s = 30000;
+  EpisodeOptions options;
+  options.record_trajectory = true;
+  const EpisodeResult r = RunEpisode(spec, options);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(static_cast<int64_t>(r.trajectory.t.size()), kMaxTrajectorySamples);
+  EXPECT_NEAR(r.trajectory.t.back(), 30000.0, 1e-6);  // i * 0.15 rounds by ~1e-12 relative
+  EXPECT_NEAR(r.trajectory.t[1], 0.15, 1e-15);
+}
+
 // A step change of the disturbance at T = 300 s: the episode integrates up to the switch, so the
 // result equals the one of two separate phases exactly at the switch time; the controller brings
 // the ship back after the step (integral action).
