@@ -105,7 +105,7 @@ TEST(RunCliTest, BadInputExitsWithTwo) {
                                   WriteConfig(dir, "optimizer { swarm_size: 1 }") + " -o " + dir +
                                   "/out");
   EXPECT_EQ(bad.exit_code, 2);
-  EXPECT_THAT(bad.err, HasSubstr("optimizer.swarm_size = 1: must be >= 2"));
+  EXPECT_THAT(bad.err, HasSubstr("optimizer.swarm_size = 1: must be in [2, 65536]"));
   const CliResult bounds = RunDptune(
       "run --in-process -o " + dir + "/out2 -c " +
       WriteConfig(dir, "search { name: \"kp1\" lower: 3 upper: 1 }"));
