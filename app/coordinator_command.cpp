@@ -186,7 +186,7 @@ int RunCoordinator(const CoordinatorParams& params) {
   observers.Add(&stats_file);
   spdlog::info("run {}: coordinator on DDS domain {} ({}, {} gains, swarm {}), results in {}",
                options->run_id, o.domain, setup->source, setup->names.size(),
-               setup->swarm.swarm_size, options->output_dir);
+               SwarmLabel(*setup), options->output_dir);
   auto result = RunTuning(*setup, dds_evaluator, *options, &observers);
   progress.Finish();
 

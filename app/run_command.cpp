@@ -32,7 +32,7 @@ int RunInProcess(const RunCommandOptions& o) {
   report::TerminalProgress progress(progress_options);
   InstallStopSignalHandlers();
   spdlog::info("run {}: {} on {} ({} gains, swarm {}), results in {}", options->run_id,
-               local.Describe(), setup->source, setup->names.size(), setup->swarm.swarm_size,
+               local.Describe(), setup->source, setup->names.size(), SwarmLabel(*setup),
                options->output_dir);
   auto result = RunTuning(*setup, local, *options, &progress);
   progress.Finish();

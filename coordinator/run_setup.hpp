@@ -55,6 +55,13 @@ Expected<pso::SwarmOptions> ToSwarmOptions(const pb::Optimizer& optimizer);
 /// shared swarm_size, inertia, c1, c2, max_iterations, seed).
 pso::MopsoOptions ToMopsoOptions(const pb::Optimizer& optimizer);
 
+/// The swarm as a log line names it: "30", or "8 islands x 40".
+inline std::string SwarmLabel(const RunSetup& setup) {
+  const int size = setup.multi_objective() ? setup.mopso.swarm_size : setup.swarm.swarm_size;
+  if (setup.islands.islands <= 1) return std::to_string(size);
+  return std::to_string(setup.islands.islands) + " islands x " + std::to_string(size);
+}
+
 /// Validates everything a run needs: episode, search space (at least one parameter), optimiser.
 Expected<RunSetup> MakeRunSetup(pb::RunConfig config, const std::string& source,
                                 std::optional<uint64_t> seed_override);
