@@ -1,6 +1,7 @@
 #include "common/files.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/statvfs.h>
 #include <unistd.h>
 
@@ -135,6 +136,77 @@ void BackgroundWriter::Loop() {
     if (!status.ok() && failure_.ok()) failure_ = std::move(status);
     changed_.notify_all();
   }
+}
+
+namespace {
+
+// Whether process `pid` of this host is gone: no such process, or a zombie that nobody reaped yet
+// (a killed run whose parent shell is gone waits as one until init reaps it).
+bool ProcessGone(long long pid) {
+  if (::kill(static_cast<pid_t>(pid), 0) != 0) return errno == ESRCH;
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string line;
+  if (!std::getline(stat, line)) return false;
+  const auto close = line.rfind(')');  // "pid (comm) S ...": comm may hold spaces and ')'
+  return close != std::string::npos && close + 2 < line.size() && line[close + 2] == 'Z';
+}
+
+std::string ThisHost() {
+  char name[256] = {};
+  if (::gethostname(name, sizeof name - 1) != 0) return "unknown";
+  return name;
+}
+
+}  // namespace
+
+Expected<DirectoryLock> DirectoryLock::Acquire(const std::string& dir) {
+  const std::string path = (std::filesystem::path(dir) / "run.lock").string();
+  const std::string me = std::to_string(::getpid()) + " " + ThisHost() + "\n";
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    if (fd >= 0) {
+      const bool written = ::write(fd, me.data(), me.size()) == static_cast<ssize_t>(me.size());
+      ::close(fd);
+      if (!written) {
+        ::unlink(path.c_str());
+        return Internal(path + ": cannot write the lock file");
+      }
+      return DirectoryLock(path);
+    }
+    if (errno != EEXIST) {
+      return InvalidArgument(path + ": cannot create the lock file: " + std::strerror(errno));
+    }
+    // Who holds it? "pid host"; unreadable or malformed counts as held (never guess it away).
+    auto text = ReadFile(path);
+    long long pid = 0;
+    std::string host;
+    if (text.ok()) {
+      std::istringstream in(*text);
+      in >> pid >> host;
+    }
+    const bool ours = text.ok() && pid > 0 && host == ThisHost();
+    if (ours && ProcessGone(pid)) {
+      ::unlink(path.c_str());  // its process is gone: a stale lock, taken over
+      continue;
+    }
+    const std::string owner = text.ok() && pid > 0
+                                  ? "process " + std::to_string(pid) + " on " + host
+                                  : "another process";
+    return InvalidArgument(dir + ": results directory in use by " + owner + " (" + path +
+                           "); wait for it to end" +
+                           (ours ? std::string()
+                                 : std::string(", or remove the lock file if that process is "
+                                               "gone")));
+  }
+  return InvalidArgument(path + ": lock taken by another process while it was being checked");
+}
+
+DirectoryLock::DirectoryLock(DirectoryLock&& other) noexcept : path_(std::move(other.path_)) {
+  other.path_.clear();
+}
+
+DirectoryLock::~DirectoryLock() {
+  if (!path_.empty()) ::unlink(path_.c_str());
 }
 
 }  // namespace dptune

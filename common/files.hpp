@@ -64,4 +64,25 @@ Expected<std::string> ReadFile(const std::string& path);
 /// losing work later.
 Status EnsureWritableDirectory(const std::string& dir, uint64_t min_free_bytes = 0);
 
+/// A results directory's writer lock: DIR/run.lock, created atomically (O_CREAT | O_EXCL) with
+/// "pid host" of its owner, removed when the lock is destroyed. Two processes never write one
+/// results directory: a second run, or a second --resume, is refused naming the owner. A lock left
+/// by a process that died (kill -9, a crash) is recognised when its host is this host and its pid
+/// is gone, and taken over; a lock of another host is never taken (remove it by hand if that
+/// process is gone).
+class DirectoryLock {
+ public:
+  static Expected<DirectoryLock> Acquire(const std::string& dir);
+  DirectoryLock(DirectoryLock&& other) noexcept;
+  DirectoryLock& operator=(DirectoryLock&&) = delete;
+  DirectoryLock(const DirectoryLock&) = delete;
+  ~DirectoryLock();
+
+  const std::string& path() const { return path_; }
+
+ private:
+  explicit DirectoryLock(std::string path) : path_(std::move(path)) {}
+  std::string path_;  ///< empty once moved from
+};
+
 }  // namespace dptune

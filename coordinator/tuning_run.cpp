@@ -664,6 +664,10 @@ Expected<TuningResult> RunTuning(const RunSetup& setup, Evaluator& inner,
   // long runs; less is refused before any work is done.
   constexpr uint64_t kMinFreeBytes = 64ull << 20;
   if (Status s = EnsureWritableDirectory(dir.string(), kMinFreeBytes); !s.ok()) return s;
+  // One writer per results directory, for the whole run (a second run or --resume is refused).
+  auto lock = DirectoryLock::Acquire(dir.string());
+  if (!lock.ok()) return lock.status();
+  const DirectoryLock held = std::move(*lock);
   if (setup.multi_objective()) return RunParetoTuning(setup, inner, options, observer);
   const std::string checkpoint_path = (dir / "checkpoint.pb").string();
 

@@ -1,8 +1,12 @@
 // Hostile and mistaken input, as issue 12 tried it: every case is a real `dptune` process that must
 // end with exit 2 and a message naming what is wrong, never a signal, a hang or a changed value.
+#include <signal.h>
+
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gmock/gmock.h>
@@ -15,6 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 struct BadInput {
   const char* name;
@@ -117,6 +122,42 @@ TEST(ResultsDirectoryTest, AnotherRunNeedsForceAndResumeKeepsTheId) {
   EXPECT_EQ(other.exit_code, 2);
   EXPECT_THAT(other.err, HasSubstr("is of run first (a resumed run keeps its id"));
   EXPECT_EQ(RunDptune(run + " --force --run-id third").exit_code, 0);
+  fs::remove_all(dir);
+}
+
+// Two writers, one directory (issue 12, class 1): while a run writes DIR a second --resume of it
+// is refused naming the owner; after the owner is killed with SIGKILL its lock is stale, and the
+// resume takes it over and finishes the run.
+TEST(ResultsDirectoryTest, ASecondWriterIsRefusedAKilledOnesLockIsTakenOver) {
+  const std::string dir = FreshDir("bad-input-lock");
+  std::ofstream(dir + "/c.textproto")
+      << "search { name: \"kq1\" lower: 0.1 upper: 10 }\n"
+      << "optimizer { max_iterations: 100000 max_stall_iterations: 100000 swarm_size: 4 "
+         "cache: false }\n";
+  const CliResult started = RunDptune("run --in-process -q --threads 1 -c " + dir +
+                                      "/c.textproto -o " + dir + "/out > /dev/null 2>&1 & echo $!");
+  ASSERT_EQ(started.exit_code, 0);
+  const pid_t owner = static_cast<pid_t>(std::stol(started.out));
+  for (int i = 0; i < 600 && !fs::exists(dir + "/out/checkpoint.pb"); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_TRUE(fs::exists(dir + "/out/run.lock"));
+  ASSERT_TRUE(fs::exists(dir + "/out/checkpoint.pb"));
+  const CliResult second = RunDptune("run --in-process -q --resume " + dir + "/out");
+  EXPECT_EQ(second.exit_code, 2);
+  EXPECT_THAT(second.err, HasSubstr("results directory in use by process " +
+                                    std::to_string(owner)));
+  ASSERT_EQ(::kill(owner, SIGKILL), 0);
+  for (int i = 0; i < 200 && ::kill(owner, 0) == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));  // the shell's child: reaped by init
+  }
+  ASSERT_TRUE(fs::exists(dir + "/out/run.lock"));  // left behind by the killed run
+  // The resumed run would go on for 100000 iterations: SIGINT it once it has taken the lock.
+  const CliResult resumed = RunDptune("run --in-process -q --resume " + dir +
+                                      "/out & p=$!; sleep 1; kill -INT $p; wait $p");
+  EXPECT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_THAT(resumed.err, Not(HasSubstr("in use")));
+  EXPECT_FALSE(fs::exists(dir + "/out/run.lock"));  // released on exit
   fs::remove_all(dir);
 }
 

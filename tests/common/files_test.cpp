@@ -1,8 +1,11 @@
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -134,6 +137,80 @@ TEST(BackgroundWriterTest, TheDestructorFinishesWhatIsQueued) {
     }
   }
   EXPECT_EQ(ran.load(), 20);
+}
+
+// ---- DirectoryLock: one writer per results directory ----
+
+std::string LockText(const std::string& dir) {
+  auto text = ReadFile(dir + "/run.lock");
+  return text.ok() ? *text : "";
+}
+
+std::string Host() {
+  char name[256] = {};
+  ::gethostname(name, sizeof name - 1);
+  return name;
+}
+
+TEST(DirectoryLockTest, OneHolderAtATimeReleasedWhenDestroyed) {
+  const std::string dir = TempDir("lock").string();
+  {
+    auto first = DirectoryLock::Acquire(dir);
+    ASSERT_TRUE(first.ok()) << first.status().message();
+    EXPECT_EQ(LockText(dir), std::to_string(::getpid()) + " " + Host() + "\n");
+    auto second = DirectoryLock::Acquire(dir);
+    ASSERT_FALSE(second.ok());
+    EXPECT_NE(second.status().message().find("results directory in use by process " +
+                                             std::to_string(::getpid()) + " on " + Host()),
+              std::string::npos)
+        << second.status().message();
+    const DirectoryLock moved = std::move(*first);  // the moved-from lock releases nothing
+    EXPECT_TRUE(std::filesystem::exists(dir + "/run.lock"));
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir + "/run.lock"));
+  EXPECT_TRUE(DirectoryLock::Acquire(dir).ok());
+  std::filesystem::remove_all(dir);
+}
+
+// A lock left by a process that is gone (kill -9) is taken over; one of another host, or one that
+// cannot be read, never is.
+TEST(DirectoryLockTest, StaleLocalLocksAreTakenOverOthersNot) {
+  const std::string dir = TempDir("lock-stale").string();
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ASSERT_GT(child, 0);
+  ASSERT_EQ(::waitpid(child, nullptr, 0), child);  // reaped: the pid is free
+  ASSERT_TRUE(WriteFileAtomically(dir + "/run.lock", std::to_string(child) + " " + Host() + "\n").ok());
+  {
+    auto taken = DirectoryLock::Acquire(dir);
+    ASSERT_TRUE(taken.ok()) << taken.status().message();
+    EXPECT_EQ(LockText(dir), std::to_string(::getpid()) + " " + Host() + "\n");
+  }
+  // A killed owner nobody has reaped yet is a zombie: gone as well.
+  const pid_t zombie = ::fork();
+  if (zombie == 0) ::_exit(0);
+  ASSERT_GT(zombie, 0);
+  for (int i = 0; i < 500; ++i) {  // until it has exited (its /proc state is Z)
+    std::ifstream stat("/proc/" + std::to_string(zombie) + "/stat");
+    std::string line;
+    std::getline(stat, line);
+    if (line.find(") Z") != std::string::npos) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ASSERT_TRUE(WriteFileAtomically(dir + "/run.lock", std::to_string(zombie) + " " + Host() + "\n").ok());
+  EXPECT_TRUE(DirectoryLock::Acquire(dir).ok());
+  ASSERT_EQ(::waitpid(zombie, nullptr, 0), zombie);
+  ASSERT_TRUE(WriteFileAtomically(dir + "/run.lock", "4242 other-host\n").ok());
+  auto foreign = DirectoryLock::Acquire(dir);
+  ASSERT_FALSE(foreign.ok());
+  EXPECT_NE(foreign.status().message().find("process 4242 on other-host"), std::string::npos);
+  EXPECT_NE(foreign.status().message().find("remove the lock file if that process is gone"),
+            std::string::npos);
+  ASSERT_TRUE(WriteFileAtomically(dir + "/run.lock", "garbage").ok());
+  auto garbled = DirectoryLock::Acquire(dir);
+  ASSERT_FALSE(garbled.ok());
+  EXPECT_NE(garbled.status().message().find("in use by another process"), std::string::npos);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
