@@ -219,7 +219,7 @@ void IslandsStudy(const RunSetup& setup, int seeds, const std::vector<int>& slot
     dptune::pso::SwarmOptions options = setup.swarm;
     options.seed = seed;
     options.max_wall_time_s = 0.0;
-    if (max_rounds > 0) options.max_iterations = std::numeric_limits<int>::max();
+    if (max_rounds > 0) options.max_iterations = dptune::pso::kMaxIterationCount;
     auto swarm = dptune::pso::Islands::Create(setup.bounds, options, {islands, migration});
     if (!swarm.ok()) {
       std::fprintf(stderr, "optimizer_bench: %s\n", swarm.status().message().c_str());
@@ -238,14 +238,22 @@ void IslandsStudy(const RunSetup& setup, int seeds, const std::vector<int>& slot
     r.best = swarm->best_cost();
     return r;
   };
+  // The single swarm's runs do not depend on the slot count: run them once, count rounds per slots.
+  std::vector<Run> alone;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    alone.push_back(run(1, static_cast<uint64_t>(seed), 1, 0));
+    std::fprintf(stderr, "islands study: one swarm, seed %d done\n", seed);
+  }
   for (int slots : slot_counts) {
-    std::vector<Run> one, many;
-    for (int seed = 1; seed <= seeds; ++seed) one.push_back(run(1, static_cast<uint64_t>(seed), slots, 0));
+    std::vector<Run> one = alone, many;
+    const long per_iteration = (setup.swarm.swarm_size + slots - 1) / slots;
+    for (Run& r : one) r.rounds = r.evaluations / setup.swarm.swarm_size * per_iteration;
     std::vector<double> rounds;
     for (const Run& r : one) rounds.push_back(static_cast<double>(r.rounds));
     const long budget = static_cast<long>(Median(rounds));
     for (int seed = 1; seed <= seeds; ++seed) {
       many.push_back(run(k, static_cast<uint64_t>(seed), slots, budget));
+      std::fprintf(stderr, "islands study: %d islands, %d slots, seed %d done\n", k, slots, seed);
     }
     double best_known = kInf;
     for (const auto* runs : {&one, &many}) {
@@ -294,7 +302,7 @@ int main(int argc, char** argv) {
   app.add_option("--variant", only, "run only variants whose name contains this (repeatable)");
   int islands = 0;
   int migration = 10;
-  std::vector<int> slots = {16, 160};
+  std::vector<int> slots = {16};
   app.add_option("--islands", islands,
                  "instead of the variants: the islands study with this many islands")
       ->check(CLI::Range(2, 4096));

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/files.hpp"
+#include "common/hash.hpp"
 #include "coordinator/local_evaluator.hpp"
 #include "coordinator/tuning_run.hpp"
 #include "tests/coordinator/stop_after.hpp"
@@ -94,6 +95,12 @@ TEST(TuningRunTest, PaperTuningStopsByStallAndBeatsTheBaseline) {
   EXPECT_EQ(best["stop_reason"], "stall");
   EXPECT_EQ(best["cost"].get<double>(), r.best_cost);
   EXPECT_EQ(best["gains"]["kq1"].get<double>(), r.best_position[0]);
+  // The paper's reproduction is pinned bit for bit: every candidate the swarm asked, and its cost.
+  // The digest was taken when bound handling, topologies and islands were added (issue 15), whose
+  // unset defaults are the paper's rule; it must not change unless the paper's rule does.
+  EXPECT_EQ(r.iterations, 22);
+  const uint64_t digest = Fnv1a64(EvaluationsCore(dir));
+  EXPECT_EQ(digest, 0xdf9b1690d22335f1ull) << std::hex << digest;
   fs::remove_all(dir);
 }
 
