@@ -136,8 +136,8 @@ Expected<dds::Participant> CreateCommandParticipant(int domain, bool coordinator
 
 int RunCoordinator(const CoordinatorParams& params) {
   const RunCommandOptions& o = params.run;
-  // --quiet: nothing but errors, as `run --in-process`.
-  if (o.quiet && spdlog::get_level() < spdlog::level::err) spdlog::set_level(spdlog::level::err);
+  // --quiet: no progress, no info lines; warnings and errors still (as `run --in-process`).
+  if (o.quiet && spdlog::get_level() < spdlog::level::warn) spdlog::set_level(spdlog::level::warn);
   auto setup = LoadRunSetup(ConfigPathOf(o), o.seed);
   if (!setup.ok()) return Fail(setup.status());
   auto options = MakeTuningRunOptions(o);

@@ -17,8 +17,8 @@ namespace dptune::app {
 namespace {
 
 int RunInProcess(const RunCommandOptions& o) {
-  // --quiet: nothing but errors (progress, the summary and info/warning logs are left out).
-  if (o.quiet && spdlog::get_level() < spdlog::level::err) spdlog::set_level(spdlog::level::err);
+  // --quiet: no progress, summary or info lines; warnings and errors are still shown (issue 12).
+  if (o.quiet && spdlog::get_level() < spdlog::level::warn) spdlog::set_level(spdlog::level::warn);
   auto setup = LoadRunSetup(ConfigPathOf(o), o.seed);
   if (!setup.ok()) return Fail(setup.status());
   const int threads = o.threads > 0 ? o.threads : DefaultThreads();

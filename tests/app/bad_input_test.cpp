@@ -161,5 +161,19 @@ TEST(ResultsDirectoryTest, ASecondWriterIsRefusedAKilledOnesLockIsTakenOver) {
   fs::remove_all(dir);
 }
 
+// -q hides progress, never warnings (issue 12, class 7): a report that cannot be written (a
+// directory stands where report.html goes) is a warning, and -q shows it.
+TEST(QuietTest, QuietStillShowsWarnings) {
+  const std::string dir = FreshDir("bad-input-quiet");
+  std::ofstream(dir + "/c.textproto") << "search { name: \"kq1\" lower: 0.1 upper: 10 }\n"
+                                      << "optimizer { max_iterations: 2 swarm_size: 4 }\n";
+  fs::create_directories(dir + "/out/report.html/x");
+  const CliResult r = RunDptune("run --in-process -q -c " + dir + "/c.textproto -o " + dir + "/out");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, "");
+  EXPECT_THAT(r.err, HasSubstr("report.html not written"));
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace dptune::testing
