@@ -182,11 +182,19 @@ TEST(TuningRunTest, StopAndResumeFromCheckpointEqualsOneRun) {
 
 // Islands (issue 15): 3 swarms of 10 in one run, migrating every 4 iterations. One batch of 30
 // candidates per iteration; bit-identical with 1 or 4 threads; a stop and resume equals one run
-// (the checkpoint carries every island); history.csv has each island's best.
+// (the checkpoint carries every island); history.csv has each island's best. (500 s episodes:
+// cheap enough under ASan, long enough that the gains matter.)
 TEST(TuningRunTest, IslandsRunAsOneBatchAndResumeBitForBit) {
-  const RunSetup setup = PaperSetup(
-      5, "optimizer { islands: 3 migration_interval: 4 swarm_size: 10 max_iterations: 12 "
-         "max_stall_iterations: 100 cache: false }");
+  pb::RunConfig config = PaperConfig();
+  config.mutable_scenario()->set_t_final_s(500);
+  auto extra = ParseConfigText("optimizer { islands: 3 migration_interval: 4 swarm_size: 10 "
+                               "max_iterations: 12 max_stall_iterations: 100 cache: false }",
+                               "test");
+  ASSERT_TRUE(extra.ok());
+  config.mutable_optimizer()->MergeFrom(extra->optimizer());
+  auto made = MakeRunSetup(config, "islands", 5);
+  ASSERT_TRUE(made.ok()) << made.status().message();
+  const RunSetup& setup = *made;
   const std::string whole = TempDir("isl-whole"), threads = TempDir("isl-t4"),
                     parts = TempDir("isl-parts");
   const TuningResult one = RunPaper(setup, 1, whole);
