@@ -214,6 +214,7 @@ void IslandsStudy(const RunSetup& setup, int seeds, const std::vector<int>& slot
     double best = kInf;
     long rounds = 0;
     long evaluations = 0;
+    std::vector<std::pair<long, double>> trace;  ///< (iterations so far, best) after each one
   };
   auto run = [&](int islands, uint64_t seed, int slots, long max_rounds) {
     dptune::pso::SwarmOptions options = setup.swarm;
@@ -234,6 +235,7 @@ void IslandsStudy(const RunSetup& setup, int seeds, const std::vector<int>& slot
       swarm->Tell(costs);
       r.rounds += per_iteration;
       r.evaluations += static_cast<long>(costs.size());
+      r.trace.emplace_back(swarm->iteration(), swarm->best_cost());
     }
     r.best = swarm->best_cost();
     return r;
@@ -263,23 +265,38 @@ void IslandsStudy(const RunSetup& setup, int seeds, const std::vector<int>& slot
                 "iterations, equal wall time = %ld rounds\n\n",
                 slots, setup.bounds.dimension(), setup.swarm.swarm_size, k, migration, budget);
     std::printf("| run | best: median | min | max | gap of the median to the best seen | "
-                "evaluations (median) | slot use |\n|---|---|---|---|---|---|---|\n");
+                "evaluations (median) | slot use | rounds to 0.01 %% of the best seen "
+                "(median) |\n|---|---|---|---|---|---|---|---|\n");
     for (const auto& [name, runs] :
          {std::pair{std::string("1 swarm, own stop"), &one},
           std::pair{std::to_string(k) + " islands, same rounds", &many}}) {
-      std::vector<double> best, evals;
+      std::vector<double> best, evals, to_target;
       double slot_use = 0.0;
+      const long rounds_per_iteration =
+          (static_cast<long>(setup.swarm.swarm_size) * (runs == &one ? 1 : k) + slots - 1) / slots;
       for (const Run& r : *runs) {
+        double reached = kInf;
+        for (const auto& [iteration, b] : r.trace) {
+          if (b <= best_known + 1e-4 * std::abs(best_known)) {
+            reached = static_cast<double>(iteration * rounds_per_iteration);
+            break;
+          }
+        }
+        to_target.push_back(reached);
         best.push_back(r.best);
         evals.push_back(static_cast<double>(r.evaluations));
         slot_use += static_cast<double>(r.evaluations) / static_cast<double>(r.rounds * slots);
       }
       const double median = Median(best);
-      std::printf("| %s | %.10g | %.10g | %.10g | %.2e | %.0f | %.0f %% |\n", name.c_str(), median,
-                  *std::min_element(best.begin(), best.end()),
+      const double rounds_to_target = Median(to_target);
+      std::printf("| %s | %.10g | %.10g | %.10g | %.2e | %.0f | %.0f %% | %s |\n", name.c_str(),
+                  median, *std::min_element(best.begin(), best.end()),
                   *std::max_element(best.begin(), best.end()),
                   (median - best_known) / std::abs(best_known), Median(evals),
-                  100.0 * slot_use / static_cast<double>(runs->size()));
+                  100.0 * slot_use / static_cast<double>(runs->size()),
+                  std::isfinite(rounds_to_target)
+                      ? std::to_string(static_cast<long>(rounds_to_target)).c_str()
+                      : "-");
     }
     std::fflush(stdout);
   }

@@ -36,7 +36,7 @@ Status IslandOptions::Validate(int swarm_size) const {
 }
 
 std::uint64_t IslandSeed(std::uint64_t seed, int island) {
-  // SplitMix64 (Steele, Lea and Flood 2014) of seed + island.
+  // SplitMix64's output function (Steele, Lea and Flood 2014) at seed + island x its gamma.
   std::uint64_t z = seed + static_cast<std::uint64_t>(island) * 0x9E3779B97F4A7C15ull;
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;

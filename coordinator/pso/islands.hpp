@@ -32,7 +32,8 @@ struct IslandOptions {
   Status Validate(int swarm_size) const;
 };
 
-/// SplitMix64 of seed + j: a fixed, documented derivation of island j's seed (j > 0).
+/// Island j's seed (j > 0): SplitMix64's output function at seed + j x 0x9E3779B97F4A7C15, a
+/// fixed, documented derivation.
 std::uint64_t IslandSeed(std::uint64_t seed, int island);
 
 class Islands {
