@@ -112,6 +112,9 @@ TEST_F(ResumeTest, WorkOfTheKilledCoordinatorIsDroppedNotAccepted) {
   Child& first = StartCoordinator(
       {"--run-id", "stale-" + pid, "-c", config, "-o", out, "--min-workers", "2"}, "first");
   ASSERT_TRUE(WaitForIterations(out, 2, first)) << first.Err();
+  // history.csv is written before the checkpoint (by the background writer): on a loaded machine
+  // the checkpoint of iteration 2 can land later than the row, so wait for it too.
+  for (int i = 0; i < 2500 && CheckpointIterations(out) < 2; ++i) std::this_thread::sleep_for(2ms);
   std::this_thread::sleep_for(100ms);  // into iteration 3: s1, s2 hold 2 jobs each
   EXPECT_EQ(first.Kill9(), 128 + SIGKILL);
   const int checkpointed = CheckpointIterations(out);
