@@ -304,7 +304,6 @@ Status ConvertIntegrator(const pb::Integrator& in, double t_final, const Checker
   return Status::Ok();
 }
 
-
 // Valid UTF-8 (RFC 3629: no overlong forms, no surrogates, at most U+10FFFF).
 bool IsUtf8(std::string_view s) {
   std::size_t i = 0;
@@ -410,7 +409,10 @@ Expected<pb::RunConfig> LoadConfigFile(const std::string& path) {
   // read, and so is anything larger than kMaxConfigBytes.
   std::error_code error;
   const auto status = std::filesystem::status(path, error);
-  if (error || !std::filesystem::exists(status)) {
+  if (error && error != std::errc::no_such_file_or_directory) {
+    return InvalidArgument(path + ": cannot open config file: " + error.message());
+  }
+  if (!std::filesystem::exists(status)) {
     return InvalidArgument(path + ": cannot open config file: no such file");
   }
   if (std::filesystem::is_directory(status)) {

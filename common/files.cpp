@@ -9,6 +9,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
+#include <set>
 #include <sstream>
 
 namespace dptune {
@@ -157,10 +159,20 @@ std::string ThisHost() {
   return name;
 }
 
+// The lock files this process holds. A lock naming this process's own pid that is not among them
+// was left by an earlier process that had the same pid: a container restarted after a crash runs
+// its coordinator under the same pid and host name again.
+std::mutex g_held_mutex;
+std::set<std::string> g_held;
+
 }  // namespace
 
 Expected<DirectoryLock> DirectoryLock::Acquire(const std::string& dir) {
-  const std::string path = (std::filesystem::path(dir) / "run.lock").string();
+  // Canonical, so that two spellings of one directory are one lock in g_held.
+  std::error_code error;
+  std::filesystem::path where = std::filesystem::weakly_canonical(dir, error);
+  if (error) where = dir;
+  const std::string path = (where / "run.lock").string();
   const std::string me = std::to_string(::getpid()) + " " + ThisHost() + "\n";
   for (int attempt = 0; attempt < 2; ++attempt) {
     const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
@@ -171,6 +183,8 @@ Expected<DirectoryLock> DirectoryLock::Acquire(const std::string& dir) {
         ::unlink(path.c_str());
         return Internal(path + ": cannot write the lock file");
       }
+      const std::lock_guard<std::mutex> guard(g_held_mutex);
+      g_held.insert(path);
       return DirectoryLock(path);
     }
     if (errno != EEXIST) {
@@ -185,18 +199,23 @@ Expected<DirectoryLock> DirectoryLock::Acquire(const std::string& dir) {
       in >> pid >> host;
     }
     const bool ours = text.ok() && pid > 0 && host == ThisHost();
-    if (ours && ProcessGone(pid)) {
+    bool stale = ours && ProcessGone(pid);
+    if (ours && pid == ::getpid()) {
+      const std::lock_guard<std::mutex> guard(g_held_mutex);
+      stale = g_held.count(path) == 0;
+    }
+    if (stale) {
       ::unlink(path.c_str());  // its process is gone: a stale lock, taken over
       continue;
     }
     const std::string owner = text.ok() && pid > 0
                                   ? "process " + std::to_string(pid) + " on " + host
                                   : "another process";
+    // (A pid can be reused by an unrelated process, and another host cannot be asked, so the
+    // way out is always named.)
     return InvalidArgument(dir + ": results directory in use by " + owner + " (" + path +
-                           "); wait for it to end" +
-                           (ours ? std::string()
-                                 : std::string(", or remove the lock file if that process is "
-                                               "gone")));
+                           "); wait for it to end, or remove the lock file if that process is "
+                           "not a dptune run writing this directory");
   }
   return InvalidArgument(path + ": lock taken by another process while it was being checked");
 }
@@ -206,7 +225,10 @@ DirectoryLock::DirectoryLock(DirectoryLock&& other) noexcept : path_(std::move(o
 }
 
 DirectoryLock::~DirectoryLock() {
-  if (!path_.empty()) ::unlink(path_.c_str());
+  if (path_.empty()) return;
+  const std::lock_guard<std::mutex> guard(g_held_mutex);
+  g_held.erase(path_);
+  ::unlink(path_.c_str());
 }
 
 }  // namespace dptune

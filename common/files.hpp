@@ -68,8 +68,9 @@ Status EnsureWritableDirectory(const std::string& dir, uint64_t min_free_bytes =
 /// "pid host" of its owner, removed when the lock is destroyed. Two processes never write one
 /// results directory: a second run, or a second --resume, is refused naming the owner. A lock left
 /// by a process that died (kill -9, a crash) is recognised when its host is this host and its pid
-/// is gone, and taken over; a lock of another host is never taken (remove it by hand if that
-/// process is gone).
+/// is gone (or a zombie), and taken over; so is one naming this process's own pid that this
+/// process does not hold (a restarted container reuses pid and host name). A lock of another host
+/// is never taken (remove it by hand if that process is gone).
 class DirectoryLock {
  public:
   static Expected<DirectoryLock> Acquire(const std::string& dir);

@@ -166,6 +166,7 @@ TEST(DirectoryLockTest, OneHolderAtATimeReleasedWhenDestroyed) {
         << second.status().message();
     const DirectoryLock moved = std::move(*first);  // the moved-from lock releases nothing
     EXPECT_TRUE(std::filesystem::exists(dir + "/run.lock"));
+    EXPECT_FALSE(DirectoryLock::Acquire(dir + "/./").ok());  // another spelling, the same lock
   }
   EXPECT_FALSE(std::filesystem::exists(dir + "/run.lock"));
   EXPECT_TRUE(DirectoryLock::Acquire(dir).ok());
@@ -200,11 +201,16 @@ TEST(DirectoryLockTest, StaleLocalLocksAreTakenOverOthersNot) {
   ASSERT_TRUE(WriteFileAtomically(dir + "/run.lock", std::to_string(zombie) + " " + Host() + "\n").ok());
   EXPECT_TRUE(DirectoryLock::Acquire(dir).ok());
   ASSERT_EQ(::waitpid(zombie, nullptr, 0), zombie);
+  // This process's own pid, in a lock it does not hold: left by an earlier process with the same
+  // pid (a restarted container), so stale.
+  ASSERT_TRUE(
+      WriteFileAtomically(dir + "/run.lock", std::to_string(::getpid()) + " " + Host() + "\n").ok());
+  EXPECT_TRUE(DirectoryLock::Acquire(dir).ok());
   ASSERT_TRUE(WriteFileAtomically(dir + "/run.lock", "4242 other-host\n").ok());
   auto foreign = DirectoryLock::Acquire(dir);
   ASSERT_FALSE(foreign.ok());
   EXPECT_NE(foreign.status().message().find("process 4242 on other-host"), std::string::npos);
-  EXPECT_NE(foreign.status().message().find("remove the lock file if that process is gone"),
+  EXPECT_NE(foreign.status().message().find("or remove the lock file if that process is not"),
             std::string::npos);
   ASSERT_TRUE(WriteFileAtomically(dir + "/run.lock", "garbage").ok());
   auto garbled = DirectoryLock::Acquire(dir);
