@@ -392,6 +392,10 @@ Status CheckFieldValues(const google::protobuf::Message& message, const std::str
 
 }  // namespace
 
+Status CheckConfigValues(const pb::RunConfig& config, const std::string& source) {
+  return CheckFieldValues(config, "", source);
+}
+
 Expected<pb::RunConfig> ParseConfigText(std::string_view text, const std::string& source) {
   pb::RunConfig config;
   google::protobuf::TextFormat::Parser parser;
@@ -400,7 +404,7 @@ Expected<pb::RunConfig> ParseConfigText(std::string_view text, const std::string
   if (!parser.ParseFromString(std::string(text), &config)) {
     return InvalidArgument(source + ":" + (errors.error.empty() ? "parse error" : errors.error));
   }
-  DPTUNE_RETURN_IF_ERROR(CheckFieldValues(config, "", source));
+  DPTUNE_RETURN_IF_ERROR(CheckConfigValues(config, source));
   return config;
 }
 

@@ -27,6 +27,10 @@ inline constexpr std::size_t kMaxConfigBytes = 1 << 20;
 /// Parses protobuf text format. Errors name the source, line and column. Enum numbers the schema
 /// does not declare and strings that are not UTF-8 are refused, naming the field.
 Expected<pb::RunConfig> ParseConfigText(std::string_view text, const std::string& source);
+/// Every enum field holds a number its enum declares, and every string is UTF-8 (proto3 enums are
+/// open and the text parser takes any bytes): one walk over the whole message, naming the first
+/// bad field. ParseConfigText and MakeRunSetup (for configs built in code) call it.
+Status CheckConfigValues(const pb::RunConfig& config, const std::string& source);
 /// Reads and parses a config file: a regular file of at most kMaxConfigBytes.
 Expected<pb::RunConfig> LoadConfigFile(const std::string& path);
 /// The paper's Section 5 configuration (configs/paper.textproto, embedded at build time).

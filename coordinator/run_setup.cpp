@@ -1,75 +1,44 @@
 #include "coordinator/run_setup.hpp"
 
 #include <algorithm>
+#include <initializer_list>
+#include <utility>
 
 namespace dptune {
 
 namespace {
 
-Status BadEnum(const std::string& field, int value, const std::string& allowed) {
-  return InvalidArgument("optimizer." + field + " = " + std::to_string(value) +
-                         ": not a known value: must be " + allowed);
+// The value `known` pairs with `value`, or `unset` (the *_UNSPECIFIED number: numbers the enum
+// does not declare never get here, CheckConfigValues refused them).
+template <typename Proto, typename Value>
+Value Mapped(Proto value, Value unset, std::initializer_list<std::pair<Proto, Value>> known) {
+  for (const auto& [p, v] : known) {
+    if (p == value) return v;
+  }
+  return unset;
 }
 
 }  // namespace
 
 Expected<pso::SwarmOptions> ToSwarmOptions(const pb::Optimizer& o) {
+  using pso::BoundHandling;
+  using pso::Topology;
   pso::SwarmOptions s;
-  // Open enums: a number the schema does not know parses, so it is refused here.
-  switch (o.variant()) {
-    case pb::PSO_VARIANT_UNSPECIFIED:
-    case pb::GBEST:
-      break;
-    case pb::MATLAB:
-      s.variant = pso::Variant::kMatlab;
-      break;
-    default:
-      return BadEnum("variant", o.variant(), "GBEST or MATLAB");
-  }
-  switch (o.initial_velocity()) {
-    case pb::INITIAL_VELOCITY_UNSPECIFIED:
-    case pb::UNIFORM:
-      break;
-    case pb::ZERO:
-      s.initial_velocity = pso::InitialVelocity::kZero;
-      break;
-    default:
-      return BadEnum("initial_velocity", o.initial_velocity(), "UNIFORM or ZERO");
-  }
-  switch (o.bounds()) {
-    case pb::BOUND_HANDLING_UNSPECIFIED:
-      s.bound_handling = kDefaultBoundHandling;
-      break;
-    case pb::CLAMP:
-      s.bound_handling = pso::BoundHandling::kClamp;
-      break;
-    case pb::REFLECT:
-      s.bound_handling = pso::BoundHandling::kReflect;
-      break;
-    case pb::RANDOM_BACK:
-      s.bound_handling = pso::BoundHandling::kRandomBack;
-      break;
-    default:
-      return BadEnum("bounds", o.bounds(), "CLAMP, REFLECT or RANDOM_BACK");
-  }
-  switch (o.topology()) {
-    case pb::TOPOLOGY_UNSPECIFIED:
-      s.topology = kDefaultTopology;
-      break;
-    case pb::GLOBAL:
-      s.topology = pso::Topology::kGlobal;
-      break;
-    case pb::RING:
-      s.topology = pso::Topology::kRing;
-      break;
-    case pb::RANDOM:
-      s.topology = pso::Topology::kRandom;
-      break;
-    default:
-      return BadEnum("topology", o.topology(), "GLOBAL, RING or RANDOM");
-  }
-  if (s.variant == pso::Variant::kMatlab && o.topology() != pb::TOPOLOGY_UNSPECIFIED &&
-      o.topology() != pb::RANDOM) {
+  s.variant = Mapped(o.variant(), pso::Variant::kGlobalBest,
+                     {{pb::GBEST, pso::Variant::kGlobalBest}, {pb::MATLAB, pso::Variant::kMatlab}});
+  s.initial_velocity = Mapped(o.initial_velocity(), pso::InitialVelocity::kUniform,
+                              {{pb::UNIFORM, pso::InitialVelocity::kUniform},
+                               {pb::ZERO, pso::InitialVelocity::kZero}});
+  s.bound_handling = Mapped(o.bounds(), kDefaultBoundHandling,
+                            {{pb::CLAMP, BoundHandling::kClamp},
+                             {pb::REFLECT, BoundHandling::kReflect},
+                             {pb::RANDOM_BACK, BoundHandling::kRandomBack}});
+  s.topology = Mapped(o.topology(), kDefaultTopology,
+                      {{pb::GLOBAL, Topology::kGlobal},
+                       {pb::RING, Topology::kRing},
+                       {pb::RANDOM, Topology::kRandom}});
+  if (s.variant == pso::Variant::kMatlab &&
+      (o.topology() == pb::GLOBAL || o.topology() == pb::RING)) {
     return InvalidArgument("optimizer.topology = " + pb::Topology_Name(o.topology()) +
                            ": the MATLAB variant draws its own adaptive random neighbourhoods: "
                            "leave topology unset (or RANDOM), or use variant: GBEST");
@@ -147,6 +116,8 @@ pso::MopsoOptions ToMopsoOptions(const pb::Optimizer& o) {
 Expected<RunSetup> MakeRunSetup(pb::RunConfig config, const std::string& source,
                                 std::optional<uint64_t> seed_override) {
   RunSetup setup;
+  // A config built in code never passed the parser's check of enums and strings.
+  if (Status s = CheckConfigValues(config, source); !s.ok()) return s;
   if (seed_override) config.mutable_optimizer()->set_seed(*seed_override);
   auto scenarios = ToScenarios(config, source);
   if (!scenarios.ok()) return scenarios.status();

@@ -47,8 +47,8 @@ inline constexpr pso::BoundHandling kDefaultBoundHandling = pso::BoundHandling::
 inline constexpr pso::Topology kDefaultTopology = pso::Topology::kGlobal;
 
 /// Converts the optimizer message into swarm options (unset fields keep the paper's defaults,
-/// bounds and topology the measured ones above). Refuses enum numbers the schema does not know
-/// and a topology the MATLAB variant cannot have.
+/// bounds and topology the measured ones above). Refuses a topology the MATLAB variant cannot
+/// have. Precondition: CheckConfigValues passed (MakeRunSetup checks it first).
 Expected<pso::SwarmOptions> ToSwarmOptions(const pb::Optimizer& optimizer);
 
 /// The multi-objective PSO's options from the same message (archive_size, mutation_rate, and the

@@ -129,11 +129,6 @@ Status MopsoOptions::Validate(const Bounds& bounds, int objectives) const {
     return InvalidArgument("optimizer." + field + " = " + text + ": " + rule);
   };
   if (objectives < 2) return fail("objectives", objectives, "a multi-objective run needs >= 2");
-  if (swarm_size < 2) return fail("swarm_size", swarm_size, "must be >= 2");
-  if (!std::isfinite(inertia)) return fail("inertia", inertia, "must be finite");
-  if (!std::isfinite(c1)) return fail("c1", c1, "must be finite");
-  if (!std::isfinite(c2)) return fail("c2", c2, "must be finite");
-  if (max_iterations < 1) return fail("max_iterations", max_iterations, "must be >= 1");
   if (archive_size < 1 || archive_size > kMaxSwarmSize) {
     return fail("archive_size", archive_size, "must be in [1, 65536]");
   }

@@ -312,7 +312,7 @@ TEST(TuningRunTest, InvalidOptimizerOptionsAreRefusedWithTheField) {
   EXPECT_THAT(bad("optimizer { variant: MATLAB topology: RING }"),
               HasSubstr("optimizer.topology = RING: the MATLAB variant draws its own"));
   // Open enums: a config text with `variant: 77` is refused by the parser (config_test); one built
-  // in code reaches the set-up, which refuses it too.
+  // in code reaches the set-up, which runs the same check.
   auto refused = [](auto set) {
     pb::RunConfig config = PaperConfig();
     set(*config.mutable_optimizer());
@@ -320,13 +320,14 @@ TEST(TuningRunTest, InvalidOptimizerOptionsAreRefusedWithTheField) {
     return setup.ok() ? std::string("accepted") : setup.status().message();
   };
   EXPECT_THAT(refused([](pb::Optimizer& o) { o.set_variant(static_cast<pb::PsoVariant>(77)); }),
-              HasSubstr("optimizer.variant = 77: not a known value: must be GBEST or MATLAB"));
+              HasSubstr("code: optimizer.variant = 77: not a value of PsoVariant (GBEST, MATLAB)"));
   EXPECT_THAT(refused([](pb::Optimizer& o) {
                 o.set_initial_velocity(static_cast<pb::InitialVelocity>(9));
               }),
               HasSubstr("optimizer.initial_velocity = 9"));
   EXPECT_THAT(refused([](pb::Optimizer& o) { o.set_bounds(static_cast<pb::BoundHandling>(77)); }),
-              HasSubstr("optimizer.bounds = 77: not a known value: must be CLAMP, REFLECT or"));
+              HasSubstr("optimizer.bounds = 77: not a value of BoundHandling (CLAMP, REFLECT, "
+                        "RANDOM_BACK)"));
   EXPECT_THAT(refused([](pb::Optimizer& o) { o.set_topology(static_cast<pb::Topology>(-3)); }),
               HasSubstr("optimizer.topology = -3"));
 }

@@ -134,6 +134,15 @@ TEST(MopsoTest, InvalidOptions) {
   options.archive_size = 0;
   EXPECT_NE(options.Validate(bounds, 2).message().find("optimizer.archive_size = 0: must be in [1, 65536]"),
             std::string::npos);
+  // The size, weight and iteration rules are the single-objective swarm's, with its messages.
+  options.archive_size = 100;
+  options.c1 = -1e300;
+  EXPECT_NE(options.Validate(bounds, 2).message().find("optimizer.c1 = -1e+300: must be in [0, 10]"),
+            std::string::npos);
+  options.c1 = 1.0;
+  options.swarm_size = 1;
+  EXPECT_NE(options.Validate(bounds, 2).message().find("optimizer.swarm_size = 1: must be in [2,"),
+            std::string::npos);
 }
 
 }  // namespace
