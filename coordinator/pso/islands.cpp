@@ -43,6 +43,17 @@ std::uint64_t IslandSeed(std::uint64_t seed, int island) {
   return z ^ (z >> 31);
 }
 
+namespace {
+
+// Island j's options: the run's, with island j's seed.
+SwarmOptions IslandOptionsOf(const SwarmOptions& options, int j) {
+  SwarmOptions own = options;
+  if (j > 0) own.seed = IslandSeed(options.seed, j);
+  return own;
+}
+
+}  // namespace
+
 Islands::Islands(std::vector<Swarm> swarms, IslandOptions options)
     : swarms_(std::move(swarms)), options_(options) {
   Gather();
@@ -54,9 +65,7 @@ Expected<Islands> Islands::Create(const Bounds& bounds, const SwarmOptions& opti
   if (Status s = islands.Validate(options.swarm_size); !s.ok()) return s;
   std::vector<Swarm> swarms;
   for (int j = 0; j < islands.islands; ++j) {
-    SwarmOptions own = options;
-    if (j > 0) own.seed = IslandSeed(options.seed, j);
-    auto swarm = Swarm::Create(bounds, std::move(own));
+    auto swarm = Swarm::Create(bounds, IslandOptionsOf(options, j));
     if (!swarm.ok()) return swarm.status();
     swarms.push_back(std::move(*swarm));
   }
@@ -74,9 +83,8 @@ Expected<Islands> Islands::Restore(const Bounds& bounds, const SwarmOptions& opt
   }
   std::vector<Swarm> swarms;
   for (int j = 0; j < islands.islands; ++j) {
-    SwarmOptions own = options;
-    if (j > 0) own.seed = IslandSeed(options.seed, j);
-    auto swarm = Swarm::Restore(bounds, std::move(own), states[static_cast<std::size_t>(j)]);
+    auto swarm = Swarm::Restore(bounds, IslandOptionsOf(options, j),
+                                states[static_cast<std::size_t>(j)]);
     if (!swarm.ok()) {
       return islands.islands == 1 ? swarm.status()
                                   : swarm.status().WithContext("island " + std::to_string(j));
@@ -94,6 +102,7 @@ Expected<Islands> Islands::Restore(const Bounds& bounds, const SwarmOptions& opt
 
 void Islands::Gather() {
   candidates_.clear();
+  if (swarms_.size() == 1) return;  // Ask() hands out the one swarm's own candidates
   for (const Swarm& swarm : swarms_) {
     candidates_.insert(candidates_.end(), swarm.Ask().begin(), swarm.Ask().end());
   }
@@ -122,7 +131,7 @@ void Islands::RebuildHistory() {
 }
 
 void Islands::Tell(std::span<const double> costs) {
-  DPTUNE_CHECK(costs.size() == candidates_.size());
+  DPTUNE_CHECK(costs.size() == Ask().size());
   std::size_t offset = 0;
   for (Swarm& swarm : swarms_) {
     const std::size_t n = swarm.Ask().size();

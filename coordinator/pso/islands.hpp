@@ -46,7 +46,9 @@ class Islands {
                                    std::span<const SwarmState> states);
 
   /// All islands' candidates, island 0 first. Valid until the next Tell().
-  const std::vector<std::vector<double>>& Ask() const { return candidates_; }
+  const std::vector<std::vector<double>>& Ask() const {
+    return swarms_.size() == 1 ? swarms_.front().Ask() : candidates_;
+  }
   /// One cost per candidate of Ask(), same order (checked).
   void Tell(std::span<const double> costs);
   StopReason CheckStop(double elapsed_s) const;
@@ -59,8 +61,6 @@ class Islands {
 
   int count() const { return static_cast<int>(swarms_.size()); }
   const Swarm& island(int j) const { return swarms_[static_cast<std::size_t>(j)]; }
-  /// Candidates per iteration (K x swarm_size).
-  int candidates_per_iteration() const { return static_cast<int>(candidates_.size()); }
 
  private:
   Islands(std::vector<Swarm> swarms, IslandOptions options);
@@ -72,7 +72,7 @@ class Islands {
 
   std::vector<Swarm> swarms_;
   IslandOptions options_;
-  std::vector<std::vector<double>> candidates_;
+  std::vector<std::vector<double>> candidates_;  ///< K > 1: every island's, island 0 first
   std::vector<IterationRecord> history_;
 };
 
