@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "tests/coordinator/pso/same_bits.hpp"
+#include "tests/coordinator/pso/test_functions.hpp"
 
 namespace dptune::pso {
 namespace {
@@ -14,17 +15,9 @@ namespace {
 using Point = std::vector<double>;
 using ::testing::HasSubstr;
 
-double Rosenbrock(const Point& x) {
-  double s = 0.0;
-  for (std::size_t i = 0; i + 1 < x.size(); ++i) {
-    const double a = x[i + 1] - x[i] * x[i];
-    const double b = 1.0 - x[i];
-    s += 100.0 * a * a + b * b;
-  }
-  return s;
+Bounds Box(int d) {
+  return {Point(static_cast<std::size_t>(d), -2.0), Point(static_cast<std::size_t>(d), 2.0)};
 }
-
-Bounds Box(int d) { return {Point(static_cast<std::size_t>(d), -2.0), Point(static_cast<std::size_t>(d), 2.0)}; }
 
 SwarmOptions Options() {
   SwarmOptions options;

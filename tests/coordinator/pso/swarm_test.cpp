@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "tests/coordinator/pso/same_bits.hpp"
+#include "tests/coordinator/pso/test_functions.hpp"
 
 namespace dptune::pso {
 namespace {
@@ -24,16 +25,6 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 double Sphere(const Point& x) {
   double s = 0.0;
   for (double v : x) s += v * v;
-  return s;
-}
-
-double Rosenbrock(const Point& x) {
-  double s = 0.0;
-  for (std::size_t i = 0; i + 1 < x.size(); ++i) {
-    const double a = x[i + 1] - x[i] * x[i];
-    const double b = 1.0 - x[i];
-    s += 100.0 * a * a + b * b;
-  }
   return s;
 }
 
