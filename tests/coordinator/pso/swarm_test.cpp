@@ -455,19 +455,30 @@ TEST(SwarmBounds, ReflectIsAMirrorHall) {
 
 TEST(SwarmBounds, ClampStopsAtTheWallForGood) {
   Swarm swarm = MakeSwarm(Box(2, 0.0, 1.0), Billiard(BoundHandling::kClamp));
-  for (int t = 0; t < 50; ++t) StepScripted(swarm, 1.0);
-  // Every coordinate that has hit a wall stays on it with velocity 0: the trap issue 15
-  // describes (nothing pulls it off again).
-  int stuck = 0;
-  const SwarmState now = swarm.State();
-  for (std::size_t i = 0; i < now.positions.size(); ++i) {
-    for (int k = 0; k < 2; ++k) {
-      if (now.velocities[i][k] != 0.0) continue;
-      ++stuck;
-      EXPECT_TRUE(now.positions[i][k] == 0.0 || now.positions[i][k] == 1.0);
+  // A coordinate that hits a wall is put on it with velocity 0 and stays there in every later
+  // move: the trap issue 15 describes (nothing pulls it off again).
+  std::vector<std::vector<double>> stuck_at(8, std::vector<double>(2, -1.0));  // -1: in flight
+  for (int t = 0; t < 50; ++t) {
+    StepScripted(swarm, 1.0);
+    const SwarmState now = swarm.State();
+    for (std::size_t i = 0; i < now.positions.size(); ++i) {
+      for (int k = 0; k < 2; ++k) {
+        const double x = now.positions[i][k];
+        if (stuck_at[i][k] >= 0.0) {
+          ASSERT_EQ(x, stuck_at[i][k]) << "particle " << i << " dim " << k << " left the wall";
+          ASSERT_EQ(now.velocities[i][k], 0.0);
+        } else if (x == 0.0 || x == 1.0) {
+          ASSERT_EQ(now.velocities[i][k], 0.0);
+          stuck_at[i][k] = x;
+        }
+      }
     }
   }
-  // Of 16 coordinates; only one whose |v0| < 1/50 can still be in flight (seed 1: none).
+  int stuck = 0;
+  for (const auto& particle : stuck_at) {
+    for (double x : particle) stuck += x >= 0.0 ? 1 : 0;
+  }
+  // Of 16 coordinates; one still in flight after 50 moves needs |v0| < 1/50 (probability 1 %).
   EXPECT_GE(stuck, 14);
 }
 
