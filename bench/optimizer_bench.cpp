@@ -302,6 +302,69 @@ void IslandsStudy(const RunSetup& setup, int seeds, const std::vector<int>& slot
   }
 }
 
+/// The variant comparison on one problem: every variant over seeds 1..`seeds`, one table.
+void CompareVariants(const RunSetup& setup, const std::string& path,
+                     const std::vector<Variant>& variants, int seeds, Objective& objective) {
+  std::map<std::string, std::vector<Trace>> traces;
+  // Today's rule first: it sets the budget.
+  for (const Variant& v : variants) {
+    if (v.pagmo) continue;
+    for (int seed = 1; seed <= seeds; ++seed) {
+      traces[v.name].push_back(RunDptune(setup, v, static_cast<uint64_t>(seed), objective));
+    }
+    std::fprintf(stderr, "%s: %s done\n", path.c_str(), v.name.c_str());
+  }
+  std::vector<double> today_lengths;
+  for (const Trace& t : traces[variants.front().name]) {
+    today_lengths.push_back(static_cast<double>(t.size()));
+  }
+  const auto budget = static_cast<std::size_t>(Median(today_lengths));
+#ifdef DPTUNE_HAVE_PAGMO
+  for (const Variant& v : variants) {
+    if (!v.pagmo) continue;
+    const std::string which = v.name.find("cmaes") != std::string::npos ? "cmaes" : "pso";
+    for (int seed = 1; seed <= seeds; ++seed) {
+      traces[v.name].push_back(RunPagmo(setup, which, static_cast<uint64_t>(seed),
+                                        static_cast<int>(budget), objective));
+    }
+    std::fprintf(stderr, "%s: %s done\n", path.c_str(), v.name.c_str());
+  }
+#endif
+  double best_known = kInf;
+  for (const auto& [name, runs] : traces) {
+    for (const Trace& t : runs) best_known = std::min(best_known, BestOfFirst(t, t.size()));
+  }
+
+  std::printf("\n### %s: %d gains, budget %zu evaluations, best known cost %.10g\n\n",
+              path.c_str(), setup.bounds.dimension(), budget, best_known);
+  std::printf("| variant | best at budget: median | min | max | evals to 1 %% | to 0.1 %% "
+              "| seeds within 0.01 %% at budget | own stop: evals | own stop: within 0.01 %% |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  for (const Variant& v : variants) {
+    const auto& runs = traces[v.name];
+    std::vector<double> at_budget, lengths;
+    std::vector<std::size_t> to1, to01;
+    int within = 0, within_own = 0;
+    for (const Trace& t : runs) {
+      const double b = BestOfFirst(t, budget);
+      at_budget.push_back(b);
+      lengths.push_back(static_cast<double>(t.size()));
+      to1.push_back(EvaluationsTo(t, best_known, 0.01));
+      to01.push_back(EvaluationsTo(t, best_known, 0.001));
+      if (b <= best_known + 1e-4 * std::abs(best_known)) ++within;
+      if (BestOfFirst(t, t.size()) <= best_known + 1e-4 * std::abs(best_known)) ++within_own;
+    }
+    std::printf("| %s | %.8g | %.8g | %.8g | %s | %s | %d of %zu | %s | %s |\n", v.name.c_str(),
+                Median(at_budget), *std::min_element(at_budget.begin(), at_budget.end()),
+                *std::max_element(at_budget.begin(), at_budget.end()),
+                MedianCount(to1).c_str(), MedianCount(to01).c_str(), within, runs.size(),
+                v.pagmo ? "-" : std::to_string(static_cast<long>(Median(lengths))).c_str(),
+                v.pagmo ? "-" : (std::to_string(within_own) + " of " +
+                                 std::to_string(runs.size())).c_str());
+  }
+  std::fflush(stdout);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -328,21 +391,6 @@ int main(int argc, char** argv) {
   app.add_option("--slots", slots, "islands study: worker slots of the modelled cluster")
       ->check(CLI::Range(1, 1000000))->capture_default_str();
   CLI11_PARSE(app, argc, argv);
-  if (islands > 0) {
-    for (const std::string& path : configs) {
-      auto setup = dptune::LoadRunSetup(path, std::nullopt);
-      if (!setup.ok()) {
-        std::fprintf(stderr, "optimizer_bench: %s\n", setup.status().message().c_str());
-        return 2;
-      }
-      setup->cache = false;
-      Objective objective(*setup, threads);
-      std::printf("\n## %s\n", path.c_str());
-      IslandsStudy(*setup, seeds, slots, islands, migration, objective);
-    }
-    return 0;
-  }
-
   std::vector<Variant> variants = DptuneVariants();
 #ifdef DPTUNE_HAVE_PAGMO
   variants.push_back({"pagmo2 pso", true});
@@ -367,64 +415,12 @@ int main(int argc, char** argv) {
     }
     setup->cache = false;
     Objective objective(*setup, threads);
-    std::map<std::string, std::vector<Trace>> traces;
-    // Today's rule first: it sets the budget.
-    for (const Variant& v : variants) {
-      if (v.pagmo) continue;
-      for (int seed = 1; seed <= seeds; ++seed) {
-        traces[v.name].push_back(RunDptune(*setup, v, static_cast<uint64_t>(seed), objective));
-      }
-      std::fprintf(stderr, "%s: %s done\n", path.c_str(), v.name.c_str());
+    if (islands > 0) {
+      std::printf("\n## %s\n", path.c_str());
+      IslandsStudy(*setup, seeds, slots, islands, migration, objective);
+    } else {
+      CompareVariants(*setup, path, variants, seeds, objective);
     }
-    std::vector<double> today_lengths;
-    for (const Trace& t : traces[variants.front().name]) {
-      today_lengths.push_back(static_cast<double>(t.size()));
-    }
-    const auto budget = static_cast<std::size_t>(Median(today_lengths));
-#ifdef DPTUNE_HAVE_PAGMO
-    for (const Variant& v : variants) {
-      if (!v.pagmo) continue;
-      const std::string which = v.name.find("cmaes") != std::string::npos ? "cmaes" : "pso";
-      for (int seed = 1; seed <= seeds; ++seed) {
-        traces[v.name].push_back(RunPagmo(*setup, which, static_cast<uint64_t>(seed),
-                                          static_cast<int>(budget), objective));
-      }
-      std::fprintf(stderr, "%s: %s done\n", path.c_str(), v.name.c_str());
-    }
-#endif
-    double best_known = kInf;
-    for (const auto& [name, runs] : traces) {
-      for (const Trace& t : runs) best_known = std::min(best_known, BestOfFirst(t, t.size()));
-    }
-
-    std::printf("\n### %s: %d gains, budget %zu evaluations, best known cost %.10g\n\n",
-                path.c_str(), setup->bounds.dimension(), budget, best_known);
-    std::printf("| variant | best at budget: median | min | max | evals to 1 %% | to 0.1 %% "
-                "| seeds within 0.01 %% at budget | own stop: evals | own stop: within 0.01 %% |\n");
-    std::printf("|---|---|---|---|---|---|---|---|---|\n");
-    for (const Variant& v : variants) {
-      const auto& runs = traces[v.name];
-      std::vector<double> at_budget, lengths;
-      std::vector<std::size_t> to1, to01;
-      int within = 0, within_own = 0;
-      for (const Trace& t : runs) {
-        const double b = BestOfFirst(t, budget);
-        at_budget.push_back(b);
-        lengths.push_back(static_cast<double>(t.size()));
-        to1.push_back(EvaluationsTo(t, best_known, 0.01));
-        to01.push_back(EvaluationsTo(t, best_known, 0.001));
-        if (b <= best_known + 1e-4 * std::abs(best_known)) ++within;
-        if (BestOfFirst(t, t.size()) <= best_known + 1e-4 * std::abs(best_known)) ++within_own;
-      }
-      std::printf("| %s | %.8g | %.8g | %.8g | %s | %s | %d of %zu | %s | %s |\n", v.name.c_str(),
-                  Median(at_budget), *std::min_element(at_budget.begin(), at_budget.end()),
-                  *std::max_element(at_budget.begin(), at_budget.end()),
-                  MedianCount(to1).c_str(), MedianCount(to01).c_str(), within, runs.size(),
-                  v.pagmo ? "-" : std::to_string(static_cast<long>(Median(lengths))).c_str(),
-                  v.pagmo ? "-" : (std::to_string(within_own) + " of " +
-                                   std::to_string(runs.size())).c_str());
-    }
-    std::fflush(stdout);
   }
   return 0;
 }

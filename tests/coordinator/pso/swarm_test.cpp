@@ -478,7 +478,7 @@ TEST(SwarmBounds, ClampStopsAtTheWallForGood) {
   for (const auto& particle : stuck_at) {
     for (double x : particle) stuck += x >= 0.0 ? 1 : 0;
   }
-  // Of 16 coordinates; one still in flight after 50 moves needs |v0| < 1/50 (probability 1 %).
+  // Of 16 coordinates; one still in flight after 50 moves needs |v0| < 1/50 (2 % each).
   EXPECT_GE(stuck, 14);
 }
 
