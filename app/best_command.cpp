@@ -211,7 +211,7 @@ void AddBestCommand(CLI::App& app, Action& run) {
   cmd->add_flag("--json", o->json,
                 "Print the best.json fields (one object; an array when several runs are found)");
   cmd->add_option("--timeout", o->timeout_s, "Longest wait for the run's status, in seconds")
-      ->check(CLI::Range(0.0, 3600.0))
+      ->check(SecondsIn(0.0, 3600.0))
       ->capture_default_str();
   cmd->add_option("--dir", o->dir, "Read DIR/best.json of a finished run instead of DDS");
   cmd->add_option("--weights", o->weights,

@@ -21,6 +21,10 @@ void AddWorkerCommand(CLI::App& app, Action& run);
 void AddBestCommand(CLI::App& app, Action& run);
 void AddStatusCommand(CLI::App& app, Action& run);
 
+/// A CLI11 check for a duration in seconds: a finite number in [lo, hi]. CLI::Range lets NaN
+/// through (every comparison with it is false), so durations use this instead.
+CLI::Validator SecondsIn(double lo, double hi);
+
 /// Prints a Status to stderr and returns its exit code.
 int Fail(const Status& status);
 

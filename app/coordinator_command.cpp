@@ -256,7 +256,7 @@ void AddCoordinatorCommand(CLI::App& app, Action& run) {
       ->capture_default_str();
   cmd->add_option("--task-timeout", p->task_timeout_s,
                   "Per-task deadline in seconds (0: adaptive, at least 10 s)")
-      ->check(CLI::Range(0.0, 86400.0));
+      ->check(SecondsIn(0.0, 86400.0));
   cmd->add_option("--max-batch", p->max_batch,
                   "Most jobs (episodes) per task message; the coordinator sizes each batch from "
                   "the workers' free slots and the episode cost seen (1: no batching). The result "

@@ -197,7 +197,7 @@ void AddStatusCommand(CLI::App& app, Action& run) {
       "status", "List the runs (id, iteration, best, state) and workers on the DDS domain");
   AddDomainOption(*cmd, o->domain);
   cmd->add_option("--timeout", o->timeout_s, "Longest wait for discovery, in seconds")
-      ->check(CLI::Range(0.0, 3600.0))
+      ->check(SecondsIn(0.0, 3600.0))
       ->capture_default_str();
   cmd->add_flag("--json", o->json, "Print JSON");
   AddSecurityOptions(*cmd, o->security, "client-1");

@@ -25,7 +25,7 @@ struct BadInput {
   const char* name;
   const char* config;  ///< written to DIR/c.textproto when not null; "%C" in args names it
   std::string args;    ///< "%D" is the test's directory
-  const char* message;
+  const char* message;  ///< "%D" as in args
 };
 
 std::string Expand(std::string text, const std::string& dir) {
@@ -78,6 +78,13 @@ const std::vector<BadInput> kCases = {
      "run --in-process --run-id aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa",
      "must have 1 to 63 characters (it has 70)"},
     {"run id ..", nullptr, "best --dir %D --run-id ..", "may not be '.' or '..'"},
+    {"task timeout nan", nullptr, "coordinator --task-timeout nan -o %D/out",
+     "--task-timeout: not a number of seconds: nan"},
+    {"task timeout 1e9", nullptr, "coordinator --task-timeout 1e9 -o %D/out",
+     "1e9 s is outside [0, 86400] s"},
+    {"status timeout inf", nullptr, "status --timeout inf", "not a number of seconds: inf"},
+    {"report into a missing directory", nullptr, "report %D -o %D/missing/r.html",
+     "-o " "%D/missing/r.html: directory %D/missing does not exist"},
 };
 
 class BadInputTest : public ::testing::TestWithParam<BadInput> {};
@@ -92,7 +99,7 @@ TEST_P(BadInputTest, ExitsTwoNamingTheProblem) {
   }
   const CliResult r = RunDptune(Expand(c.args, dir));
   EXPECT_EQ(r.exit_code, 2) << c.name << "\n" << r.err;
-  EXPECT_THAT(r.err, HasSubstr(c.message)) << c.name;
+  EXPECT_THAT(r.err, HasSubstr(Expand(c.message, dir))) << c.name;
   EXPECT_FALSE(fs::exists(dir + "/out")) << "a refused run writes nothing";
   fs::remove_all(dir);
 }
@@ -122,6 +129,22 @@ TEST(ResultsDirectoryTest, AnotherRunNeedsForceAndResumeKeepsTheId) {
   EXPECT_EQ(other.exit_code, 2);
   EXPECT_THAT(other.err, HasSubstr("is of run first (a resumed run keeps its id"));
   EXPECT_EQ(RunDptune(run + " --force --run-id third").exit_code, 0);
+  fs::remove_all(dir);
+}
+
+// `report DIR -o EXISTINGDIR` puts report.html into that directory, as cp would (issue 12,
+// class 7: it said "rename failed").
+TEST(ReportOutputTest, AnExistingDirectoryReceivesReportHtml) {
+  const std::string dir = FreshDir("bad-input-report");
+  std::ofstream(dir + "/c.textproto") << "search { name: \"kq1\" lower: 0.1 upper: 10 }\n"
+                                      << "optimizer { max_iterations: 2 swarm_size: 4 }\n";
+  ASSERT_EQ(RunDptune("run --in-process -q -c " + dir + "/c.textproto -o " + dir + "/out").exit_code,
+            0);
+  fs::create_directories(dir + "/reports");
+  const CliResult r = RunDptune("report " + dir + "/out -o " + dir + "/reports");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("wrote " + dir + "/reports/report.html"));
+  EXPECT_GT(fs::file_size(dir + "/reports/report.html"), 1000u);
   fs::remove_all(dir);
 }
 
