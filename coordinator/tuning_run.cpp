@@ -19,6 +19,7 @@
 
 #include "checkpoint.pb.h"
 #include "common/files.hpp"
+#include "common/hash.hpp"
 #include "common/logging.hpp"
 #include "coordinator/caching_evaluator.hpp"
 #include "coordinator/checkpoint_file.hpp"
@@ -46,17 +47,43 @@ nlohmann::json GainsJson(const std::vector<std::string>& names, const std::vecto
   return j;
 }
 
-// Appends rows to a CSV file; the header is written when the file is new.
+// The length and FNV-1a of a CSV's bytes so far. The run's thread keeps it as it hands rows to
+// the writer, and each checkpoint records it (Checkpoint.history_csv / evaluations_csv), so that
+// a resume can prove the files are the ones the run wrote up to that checkpoint.
+struct CsvDigest {
+  uint64_t bytes = 0;
+  uint64_t hash = kFnv1a64Offset;
+  void Add(std::string_view text) {
+    bytes += text.size();
+    hash = Fnv1a64(text, hash);
+  }
+  void ToProto(pb::CsvDigest* out) const {
+    out->set_bytes(bytes);
+    out->set_fnv1a64(hash);
+  }
+};
+
+// Appends rows to a CSV file; the header is written when the file is new. Open and digest()
+// belong to the run's thread, Write to the background writer's: Account(rows) on the run's
+// thread, then Write(rows) on the writer's, keeps the digest equal to the file once written.
 class CsvAppender {
  public:
-  Status Open(const std::string& path, const std::string& header, bool append) {
+  /// `start`: the digest of the file as it is (a resumed run's, checked); ignored when fresh.
+  Status Open(const std::string& path, const std::string& header, bool append,
+              const CsvDigest& start = {}) {
     const bool fresh = !append || !fs::exists(path);
     out_.open(path, fresh ? std::ios::trunc : std::ios::app);
     if (!out_) return IoError(path + ": cannot open for writing");
-    if (fresh) out_ << header << '\n';
+    digest_ = fresh ? CsvDigest{} : start;
+    if (fresh) {
+      out_ << header << '\n';
+      digest_.Add(header + '\n');
+    }
     path_ = path;
     return Status::Ok();
   }
+  void Account(std::string_view rows) { digest_.Add(rows); }
+  const CsvDigest& digest() const { return digest_; }
   Status Write(const std::string& rows) {
     out_ << rows;
     out_.flush();
@@ -67,30 +94,73 @@ class CsvAppender {
  private:
   std::ofstream out_;
   std::string path_;
+  CsvDigest digest_;
 };
 
-// Keeps only the rows of `path` whose first column (iteration) is <= last_iteration: after a
-// resume, rows of iterations that the checkpoint does not hold are dropped (they are redone).
-Status TruncateCsvToIteration(const std::string& path, int last_iteration) {
-  if (!fs::exists(path)) return Status::Ok();
-  auto text = ReadFile(path);
-  if (!text.ok()) return text.status();
-  std::string kept;
-  size_t start = 0;
-  bool header = true;
-  while (start < text->size()) {
-    size_t end = text->find('\n', start);
-    if (end == std::string::npos) break;  // a torn last line is dropped
-    const std::string line = text->substr(start, end - start + 1);
-    start = end + 1;
-    if (header) {
-      kept += line;
-      header = false;
-      continue;
-    }
-    if (std::atoi(line.c_str()) <= last_iteration) kept += line;
+// What a resumed run keeps of one CSV: its first bytes, those the checkpoint vouches for.
+struct KeptCsv {
+  std::string path;
+  std::string kept;        ///< the file's bytes up to the checkpoint's iteration
+  uint64_t file_bytes = 0;  ///< the file's length now
+
+  CsvDigest digest() const {
+    CsvDigest d;
+    d.Add(kept);
+    return d;
   }
-  return WriteFileAtomically(path, kept);
+  /// Drops what follows `kept` (rows of an iteration after the checkpoint, perhaps torn).
+  Status Apply(int last_iteration) const {
+    if (kept.size() == file_bytes) return Status::Ok();
+    spdlog::info("{}: {} bytes after the checkpoint's iteration {} dropped (they are redone)",
+                 path, file_bytes - kept.size(), last_iteration);
+    return WriteFileAtomically(path, kept);
+  }
+};
+
+// Checks a resumed run's CSV against its checkpoint; refuses (exit 2) what cannot agree. With
+// the checkpoint's digest (every checkpoint since 2026-12-17) the file's first `bytes` must hash
+// to it, so a missing, shorter or different file (cut, edited, or copied in from another run)
+// is refused: its lost rows cannot be rebuilt from the checkpoint. Without one (an older
+// checkpoint) the first line must be `header`; rows after `last_iteration` or torn are dropped.
+Expected<KeptCsv> CheckCsv(const std::string& path, const std::string& header,
+                           const pb::CsvDigest* recorded, int last_iteration) {
+  const std::string iteration = std::to_string(last_iteration);
+  auto text = ReadFile(path);
+  if (!text.ok()) {
+    return InvalidArgument(path + ": missing, but the checkpoint of iteration " + iteration +
+                           " continues it; restore the file or start a new run");
+  }
+  KeptCsv result{path, std::string(), text->size()};
+  if (recorded != nullptr) {
+    const uint64_t bytes = recorded->bytes();
+    const auto refuse = [&](const std::string& what) {
+      return InvalidArgument(path + ": " + what + " the checkpoint of iteration " + iteration +
+                             " recorded (" + std::to_string(bytes) + " bytes, fnv1a64 " +
+                             std::to_string(recorded->fnv1a64()) +
+                             "): it was cut, edited or copied from another run; restore it or "
+                             "start a new run");
+    };
+    if (text->size() < bytes) {
+      return refuse("has " + std::to_string(text->size()) + " bytes, fewer than");
+    }
+    result.kept = text->substr(0, bytes);
+    if (Fnv1a64(result.kept) != recorded->fnv1a64()) {
+      return refuse("its first " + std::to_string(bytes) + " bytes differ from those");
+    }
+    return result;
+  }
+  if (text->compare(0, header.size() + 1, header + '\n') != 0) {
+    return InvalidArgument(path + ": its first line is not this run's header (" + header +
+                           "); restore the file or start a new run");
+  }
+  for (size_t start = 0; start < text->size();) {
+    const size_t end = text->find('\n', start);
+    if (end == std::string::npos) break;  // a torn last line is dropped
+    const std::string_view line(text->data() + start, end - start + 1);
+    if (start == 0 || std::atoi(line.data()) <= last_iteration) result.kept += line;
+    start = end + 1;
+  }
+  return result;
 }
 
 // The swarm state of a checkpoint, by kind: `swarm` for a single-objective run, `mopso` for a
@@ -146,9 +216,14 @@ Status WriteCheckpoint(const std::string& path, const pb::Checkpoint& checkpoint
 // The files of one iteration, written by the background writer in this order (a crash leaves
 // rows of at most one iteration beyond the checkpoint, which a resume drops): evaluations.csv
 // rows, the history.csv row, the checkpoint.
+// The checkpoint records both CSVs' digests with these rows counted.
 Status SubmitIteration(BackgroundWriter& writer, CsvAppender& evaluations_csv,
                        CsvAppender& history, std::string rows, std::string history_row,
                        const std::string& checkpoint_path, pb::Checkpoint checkpoint) {
+  evaluations_csv.Account(rows);
+  history.Account(history_row);
+  evaluations_csv.digest().ToProto(checkpoint.mutable_evaluations_csv());
+  history.digest().ToProto(checkpoint.mutable_history_csv());
   if (Status s = writer.Submit([&evaluations_csv, rows = std::move(rows)] {
         return evaluations_csv.Write(rows);
       });
@@ -429,10 +504,10 @@ Expected<SwarmStart> StartSwarm(const fs::path& dir, const RunSetup& setup, bool
   return fresh;
 }
 
-// Starts the results files of a fresh run (config.textproto), or continues those of a resumed
-// one from `started`: the checkpoint's run id and counters, history.csv and evaluations.csv rows
-// of iterations after the checkpoint's dropped (they are redone), the cache refilled. Then opens
-// both CSVs for appending (`history_header`: the first line of a new history.csv).
+// Starts the results files of a fresh run (config.textproto, both CSVs with their headers), or
+// continues those of a resumed one from `started`: the checkpoint's run id and counters, both
+// CSVs checked against the checkpoint (CheckCsv) and cut back to it, the cache refilled, both
+// opened for appending. `history_header`: history.csv's first line.
 Status StartResultsFiles(const fs::path& dir, const RunSetup& setup, const SwarmStart& started,
                          bool resume, const std::string& history_header, CachingEvaluator& cached,
                          TuningResult& result, RunCounters& counters, CsvAppender& history,
@@ -449,25 +524,41 @@ Status StartResultsFiles(const fs::path& dir, const RunSetup& setup, const Swarm
     counters.evaluations = checkpoint.evaluations();
     counters.hits_before = checkpoint.cache_hits();
     counters.elapsed_before = checkpoint.elapsed_s();
-    for (const char* csv : {"history.csv", "evaluations.csv"}) {
-      if (Status s = TruncateCsvToIteration((dir / csv).string(), started.iteration()); !s.ok()) {
-        return s;
-      }
+    // Both files are checked before either is changed: a refused resume leaves DIR as it was.
+    const std::string history_path = (dir / "history.csv").string();
+    const std::string evaluations_path = (dir / "evaluations.csv").string();
+    auto history_kept = CheckCsv(
+        history_path, history_header,
+        checkpoint.has_history_csv() ? &checkpoint.history_csv() : nullptr, started.iteration());
+    if (!history_kept.ok()) return history_kept.status();
+    auto evaluations_kept = CheckCsv(
+        evaluations_path, EvaluationsHeader(setup),
+        checkpoint.has_evaluations_csv() ? &checkpoint.evaluations_csv() : nullptr,
+        started.iteration());
+    if (!evaluations_kept.ok()) return evaluations_kept.status();
+    for (const auto* kept : {&*history_kept, &*evaluations_kept}) {
+      if (Status s = kept->Apply(started.iteration()); !s.ok()) return s;
     }
-    if (setup.cache) RefillCache((dir / "evaluations.csv").string(), setup, cached);
+    // The cache is refilled from rows the checkpoint vouches for.
+    if (setup.cache) RefillCache(evaluations_path, setup, cached);
     spdlog::info("run {}: resuming at iteration {} from {}", result.run_id, started.iteration(),
                  (dir / "checkpoint.pb").string());
-  } else {
-    std::string config_text;
-    google::protobuf::TextFormat::PrintToString(setup.config, &config_text);
-    if (Status s = WriteFileAtomically((dir / "config.textproto").string(), config_text); !s.ok()) {
+    if (Status s = history.Open(history_path, history_header, true, history_kept->digest());
+        !s.ok()) {
       return s;
     }
+    return evaluations_csv.Open(evaluations_path, EvaluationsHeader(setup), true,
+                                evaluations_kept->digest());
   }
-  if (Status s = history.Open((dir / "history.csv").string(), history_header, resume); !s.ok()) {
+  std::string config_text;
+  google::protobuf::TextFormat::PrintToString(setup.config, &config_text);
+  if (Status s = WriteFileAtomically((dir / "config.textproto").string(), config_text); !s.ok()) {
     return s;
   }
-  return evaluations_csv.Open((dir / "evaluations.csv").string(), EvaluationsHeader(setup), resume);
+  if (Status s = history.Open((dir / "history.csv").string(), history_header, false); !s.ok()) {
+    return s;
+  }
+  return evaluations_csv.Open((dir / "evaluations.csv").string(), EvaluationsHeader(setup), false);
 }
 
 }  // namespace

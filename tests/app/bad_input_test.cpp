@@ -132,6 +132,22 @@ TEST(ResultsDirectoryTest, AnotherRunNeedsForceAndResumeKeepsTheId) {
   fs::remove_all(dir);
 }
 
+// A resume whose evaluations.csv was cut is refused with exit 2, naming the file (issue 12, class
+// 3; the cases are in tests/coordinator/resume_files_test.cpp).
+TEST(ResultsDirectoryTest, ResumeOfACutCsvExitsTwo) {
+  const std::string dir = FreshDir("bad-input-cut");
+  std::ofstream(dir + "/c.textproto") << "search { name: \"kq1\" lower: 0.1 upper: 10 }\n"
+                                      << "optimizer { max_iterations: 2 swarm_size: 4 }\n";
+  ASSERT_EQ(RunDptune("run --in-process -q -c " + dir + "/c.textproto -o " + dir + "/out").exit_code,
+            0);
+  fs::resize_file(dir + "/out/evaluations.csv", 100);
+  const CliResult r = RunDptune("run --in-process -q --resume " + dir + "/out");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr(dir + "/out/evaluations.csv: has 100 bytes, fewer than"));
+  EXPECT_EQ(fs::file_size(dir + "/out/evaluations.csv"), 100u);
+  fs::remove_all(dir);
+}
+
 // `report DIR -o EXISTINGDIR` puts report.html into that directory, as cp would (issue 12,
 // class 7: it said "rename failed").
 TEST(ReportOutputTest, AnExistingDirectoryReceivesReportHtml) {

@@ -8,6 +8,9 @@ dptune_add_test(coordinator_checkpoint_file_test SOURCES checkpoint_file_test.cp
   LIBS dptune::coordinator GTest::gmock)
 dptune_add_test(coordinator_scenarios_test SOURCES scenarios_test.cpp
   LIBS dptune::coordinator GTest::gmock)
+# Resume against tampered and torn CSVs (issue 12, class 3).
+dptune_add_test(coordinator_resume_files_test SOURCES resume_files_test.cpp
+  LIBS dptune::coordinator GTest::gmock)
 dptune_add_test(coordinator_pareto_run_test SOURCES pareto_run_test.cpp
   LIBS dptune::coordinator nlohmann_json::nlohmann_json GTest::gmock)
 if(DPTUNE_WITH_DDS)

@@ -126,14 +126,18 @@ nlohmann::json BestWithoutTime(const std::string& dir) {
   return best;
 }
 
-// checkpoint.pb without its elapsed_s line and its seal (a hash of the content, time included).
+// checkpoint.pb without what holds the time: its elapsed_s line, the history_csv digest (of rows
+// that end with elapsed_s) and its seal (a hash of the content).
 std::string CheckpointWithoutTime(const std::string& dir) {
   std::stringstream in(Slurp(dir + "/checkpoint.pb"));
   std::string line, out;
+  bool in_history_digest = false;
   while (std::getline(in, line)) {
-    if (line.rfind("elapsed_s:", 0) != 0 && line.rfind("# dptune checkpoint", 0) != 0) {
-      out += line + "\n";
-    }
+    if (line == "history_csv {") in_history_digest = true;
+    const bool skip = in_history_digest || line.rfind("elapsed_s:", 0) == 0 ||
+                      line.rfind("# dptune checkpoint", 0) == 0;
+    if (in_history_digest && line == "}") in_history_digest = false;
+    if (!skip) out += line + "\n";
   }
   return out;
 }
