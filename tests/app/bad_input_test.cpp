@@ -113,13 +113,19 @@ INSTANTIATE_TEST_SUITE_P(Cases, BadInputTest, ::testing::ValuesIn(kCases),
                            return name;
                          });
 
+// The command of a two-iteration run of 4 particles on one gain into DIR/out (its config in
+// DIR/c.textproto, written here).
+std::string TinyTuning(const std::string& dir) {
+  std::ofstream(dir + "/c.textproto") << "search { name: \"kq1\" lower: 0.1 upper: 10 }\n"
+                                      << "optimizer { max_iterations: 2 swarm_size: 4 }\n";
+  return "run --in-process -q -c " + dir + "/c.textproto -o " + dir + "/out";
+}
+int RunTinyTuning(const std::string& dir) { return RunDptune(TinyTuning(dir)).exit_code; }
+
 // A results directory is reused only by --resume, and a resumed run keeps its id.
 TEST(ResultsDirectoryTest, AnotherRunNeedsForceAndResumeKeepsTheId) {
   const std::string dir = FreshDir("bad-input-dir");
-  std::ofstream(dir + "/c.textproto")
-      << "search { name: \"kq1\" lower: 0.1 upper: 10 }\n"
-      << "optimizer { max_iterations: 2 swarm_size: 4 }\n";
-  const std::string run = "run --in-process -q -c " + dir + "/c.textproto -o " + dir + "/out";
+  const std::string run = TinyTuning(dir);
   ASSERT_EQ(RunDptune(run + " --run-id first").exit_code, 0);
   const CliResult again = RunDptune(run);
   EXPECT_EQ(again.exit_code, 2);
@@ -136,10 +142,7 @@ TEST(ResultsDirectoryTest, AnotherRunNeedsForceAndResumeKeepsTheId) {
 // 3; the cases are in tests/coordinator/resume_files_test.cpp).
 TEST(ResultsDirectoryTest, ResumeOfACutCsvExitsTwo) {
   const std::string dir = FreshDir("bad-input-cut");
-  std::ofstream(dir + "/c.textproto") << "search { name: \"kq1\" lower: 0.1 upper: 10 }\n"
-                                      << "optimizer { max_iterations: 2 swarm_size: 4 }\n";
-  ASSERT_EQ(RunDptune("run --in-process -q -c " + dir + "/c.textproto -o " + dir + "/out").exit_code,
-            0);
+  ASSERT_EQ(RunTinyTuning(dir), 0);
   fs::resize_file(dir + "/out/evaluations.csv", 100);
   const CliResult r = RunDptune("run --in-process -q --resume " + dir + "/out");
   EXPECT_EQ(r.exit_code, 2);
@@ -152,10 +155,7 @@ TEST(ResultsDirectoryTest, ResumeOfACutCsvExitsTwo) {
 // class 7: it said "rename failed").
 TEST(ReportOutputTest, AnExistingDirectoryReceivesReportHtml) {
   const std::string dir = FreshDir("bad-input-report");
-  std::ofstream(dir + "/c.textproto") << "search { name: \"kq1\" lower: 0.1 upper: 10 }\n"
-                                      << "optimizer { max_iterations: 2 swarm_size: 4 }\n";
-  ASSERT_EQ(RunDptune("run --in-process -q -c " + dir + "/c.textproto -o " + dir + "/out").exit_code,
-            0);
+  ASSERT_EQ(RunTinyTuning(dir), 0);
   fs::create_directories(dir + "/reports");
   const CliResult r = RunDptune("report " + dir + "/out -o " + dir + "/reports");
   EXPECT_EQ(r.exit_code, 0) << r.err;
@@ -204,10 +204,8 @@ TEST(ResultsDirectoryTest, ASecondWriterIsRefusedAKilledOnesLockIsTakenOver) {
 // directory stands where report.html goes) is a warning, and -q shows it.
 TEST(QuietTest, QuietStillShowsWarnings) {
   const std::string dir = FreshDir("bad-input-quiet");
-  std::ofstream(dir + "/c.textproto") << "search { name: \"kq1\" lower: 0.1 upper: 10 }\n"
-                                      << "optimizer { max_iterations: 2 swarm_size: 4 }\n";
   fs::create_directories(dir + "/out/report.html/x");
-  const CliResult r = RunDptune("run --in-process -q -c " + dir + "/c.textproto -o " + dir + "/out");
+  const CliResult r = RunDptune(TinyTuning(dir));
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.out, "");
   EXPECT_THAT(r.err, HasSubstr("report.html not written"));
