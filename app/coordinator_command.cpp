@@ -1,3 +1,5 @@
+#include <unistd.h>
+
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -15,6 +17,8 @@
 #include "common/dds/config.hpp"
 #include "common/files.hpp"
 #include "common/logging.hpp"
+#include "common/process.hpp"
+#include "coordinator/dds/run_claim.hpp"
 #include "coordinator/dds_evaluator.hpp"
 #include "coordinator/pso/swarm.hpp"
 #include "coordinator/pso/swarm_state_proto.hpp"
@@ -165,6 +169,17 @@ int RunCoordinator(const CoordinatorParams& params) {
 
   auto participant = CreateCommandParticipant(o.domain, true, params.dds_config, params.security);
   if (!participant.ok()) return Fail(participant.status());
+  // One live coordinator per run id: looked for before this one's RunSpec would take the
+  // workers of another (their RunSpec is replaced by the newest, and withdrawn with it).
+  if (params.run_id_check.count() > 0) {
+    auto seen = ReadDomain(*participant, std::chrono::duration<double>(params.run_id_check).count(),
+                           options->run_id, false);
+    if (!seen.ok()) return Fail(seen.status());
+    const scheduling::Claimant me{options->run_id, o.domain, ThisHost(),
+                                  static_cast<int64_t>(::getpid()),
+                                  [](int64_t pid) { return ProcessGone(pid); }};
+    if (Status s = scheduling::CheckRunIdFree(seen->runs, me); !s.ok()) return Fail(s);
+  }
   auto evaluator = DdsEvaluator::Create(*participant, *setup, eo);
   if (!evaluator.ok()) return Fail(evaluator.status());
   DdsEvaluator& dds_evaluator = **evaluator;

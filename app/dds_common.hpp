@@ -3,6 +3,7 @@
 /// the participant set-up, and the coordinator's whole run.
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -58,6 +59,10 @@ struct CoordinatorParams {
   int max_batch = 64;           ///< jobs per Task at most
   std::string dds_config;       ///< explicit Cyclone config (dptune run), "" otherwise
   SecurityOptions security;     ///< --security / --identity (default identity coordinator)
+  /// How long to look for another live coordinator of the run id on the domain before claiming
+  /// it (scheduling::CheckRunIdFree). 0: no look (`dptune run`: its private discovery tag holds
+  /// no other coordinator).
+  std::chrono::milliseconds run_id_check{300};
   /// Stops waiting for workers (defaults to the stop signal flag).
   const std::atomic<bool>* give_up = nullptr;
 };

@@ -163,6 +163,7 @@ int RunWithLocalWorkers(const RunCommandOptions& o) {
   params.run = o;
   params.min_workers = workers;
   params.dds_config = coordinator_config;
+  params.run_id_check = std::chrono::milliseconds(0);
   params.security = security;
   params.give_up = &give_up;
   const int code = RunCoordinator(params);

@@ -6,7 +6,7 @@ configure_file(paper_config.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/paper_config.cpp 
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/configs/paper.textproto)
 
-add_library(dptune_common STATIC logging.cpp config.cpp files.cpp ${CMAKE_CURRENT_BINARY_DIR}/paper_config.cpp)
+add_library(dptune_common STATIC logging.cpp config.cpp files.cpp process.cpp ${CMAKE_CURRENT_BINARY_DIR}/paper_config.cpp)
 target_include_directories(dptune_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dptune_common
   PUBLIC dptune::proto dptune::sim spdlog::spdlog Threads::Threads

@@ -13,6 +13,8 @@
 #include <set>
 #include <sstream>
 
+#include "common/process.hpp"
+
 namespace dptune {
 namespace {
 
@@ -141,23 +143,6 @@ void BackgroundWriter::Loop() {
 }
 
 namespace {
-
-// Whether process `pid` of this host is gone: no such process, or a zombie that nobody reaped yet
-// (a killed run whose parent shell is gone waits as one until init reaps it).
-bool ProcessGone(long long pid) {
-  if (::kill(static_cast<pid_t>(pid), 0) != 0) return errno == ESRCH;
-  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
-  std::string line;
-  if (!std::getline(stat, line)) return false;
-  const auto close = line.rfind(')');  // "pid (comm) S ...": comm may hold spaces and ')'
-  return close != std::string::npos && close + 2 < line.size() && line[close + 2] == 'Z';
-}
-
-std::string ThisHost() {
-  char name[256] = {};
-  if (::gethostname(name, sizeof name - 1) != 0) return "unknown";
-  return name;
-}
 
 // The lock files this process holds. A lock naming this process's own pid that is not among them
 // was left by an earlier process that had the same pid: a container restarted after a crash runs

@@ -208,6 +208,24 @@ struct DdsEvaluator::Impl {
   int64_t worker_status_dropped = 0;
   bool started = false;
   Clock::time_point last_tick{};
+  messages::RunSpecMessage spec;  // as written at Create
+  Clock::time_point last_announce{};
+
+  // The RunSpec again, while no worker takes this session's tasks. A second coordinator of the
+  // run id (one that could not see this one when it started, or a forged writer) replaces the
+  // spec at the workers and withdraws it (dispose) when it ends, which leaves them without the
+  // run: writing it again brings them back. Workers ignore it while they hold a newer spec of
+  // the run (RunSpec.created_unix_ms), so two live coordinators do not take turns.
+  void ReannounceSpec(Clock::time_point now) {
+    if (now - last_announce < options.reannounce_interval) return;
+    last_announce = now;
+    if (Status s = entities.spec_writer.Write(spec); !s.ok()) {
+      spdlog::warn("run {}: RunSpec: {}", options.run_id, s.message());
+      return;
+    }
+    spdlog::debug("run {}: RunSpec written again (no worker takes this session's tasks)",
+                  options.run_id);
+  }
 
   // ---- workers ----
 
@@ -365,27 +383,41 @@ struct DdsEvaluator::Impl {
 
   Status WaitForMinWorkers() {
     auto last_log = Clock::now();
+    last_announce = last_log;
     spdlog::info("run {}: waiting for {} worker(s)", options.run_id, options.min_workers);
     for (;;) {
       PumpWorkers(Clock::now());
+      ReannounceSpec(Clock::now());
       if (registry.ReadyCount() >= options.min_workers) return Status::Ok();
       if (Interrupted()) {
         return Unavailable("run " + options.run_id + ": interrupted while waiting for workers");
       }
       if (Clock::now() - last_log >= options.idle_log_interval) {
         spdlog::info("run {}: {} of {} worker(s) so far, waiting{}", options.run_id,
-                     registry.ReadyCount(), options.min_workers, ServingOthersNote());
+                     registry.ReadyCount(), options.min_workers, WaitingNote());
         last_log = Clock::now();
       }
       if (Status s = Wait(20ms); !s.ok()) return s;
     }
   }
 
-  std::string ServingOthersNote() const {
+  // Why known workers take no task, for the waiting lines: "no live worker" alone misled while
+  // a worker was alive but served another coordinator of the run id.
+  std::string WaitingNote() const {
     const int others = registry.ServingOthers();
-    if (others == 0) return "";
-    return " (" + std::to_string(others) +
-           " worker(s) on the domain serve other coordinators' sessions, not this one)";
+    const int not_ready = registry.KnownCount() - registry.ReadyCount() - others;
+    std::string note;
+    if (others > 0) {
+      note = std::to_string(others) +
+             " worker(s) on the domain serve other coordinators' sessions, not this one";
+    }
+    if (not_ready > 0) {
+      note += (note.empty() ? "" : "; ") + std::to_string(not_ready) +
+              fmt::format(" worker(s) on the domain are not ready for this session (its RunSpec "
+                          "is written again every {:g} s)",
+                          options.reannounce_interval.count() / 1e3);
+    }
+    return note.empty() ? note : " (" + note + ")";
   }
 
   Expected<std::vector<CandidateEvaluation>> Evaluate(std::span<const EvaluationJob> batch) {
@@ -419,13 +451,14 @@ struct DdsEvaluator::Impl {
       if (stuck && scheduler.AcceptingWorkers() == 0) {
         if (now - last_log >= options.idle_log_interval && now - idle_since >= 500ms) {
           spdlog::warn("run {}: no live worker; {} job(s) waiting{}", options.run_id,
-                       scheduler.queued(), ServingOthersNote());
+                       scheduler.queued(), WaitingNote());
           last_log = now;
         }
         if (Interrupted()) {
           return Unavailable("run " + options.run_id +
                              ": interrupted while no worker was available");
         }
+        if (now - idle_since >= options.reannounce_interval) ReannounceSpec(now);
       } else {
         idle_since = now;
       }
@@ -482,6 +515,7 @@ Expected<std::unique_ptr<DdsEvaluator>> DdsEvaluator::Create(const dds::Particip
                                      session, std::move(identity), so);
   impl->scheduler_dimension = static_cast<uint32_t>(setup.names.size());
   if (Status s = impl->entities.spec_writer.Write(spec); !s.ok()) return s;
+  impl->spec = std::move(spec);
   spdlog::debug("run {}: session {}", impl->options.run_id, Hex(session));
   return std::unique_ptr<DdsEvaluator>(new DdsEvaluator(std::move(impl)));
 }

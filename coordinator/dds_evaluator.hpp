@@ -42,6 +42,9 @@ struct DdsEvaluatorOptions {
   int max_batch = 64;
   /// While no worker can take a task, a log line this often.
   std::chrono::milliseconds idle_log_interval{3000};
+  /// While no worker takes this session's tasks, the RunSpec is written again this often (a
+  /// second coordinator of the run id may have withdrawn it from the workers).
+  std::chrono::milliseconds reannounce_interval{2000};
   /// Stop waiting for workers (Evaluate fails with "interrupted") when this becomes true.
   const std::atomic<bool>* stop_requested = nullptr;
 

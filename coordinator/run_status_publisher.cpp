@@ -14,6 +14,7 @@
 #include "common/dds/messages/run_status.hpp"
 #include "common/dds/qos.hpp"
 #include "common/logging.hpp"
+#include "common/process.hpp"
 
 namespace dptune {
 namespace {
@@ -22,12 +23,6 @@ int64_t UnixMs() {
   return std::chrono::duration_cast<std::chrono::milliseconds>(
              std::chrono::system_clock::now().time_since_epoch())
       .count();
-}
-
-std::string Hostname() {
-  char host[256] = {};
-  if (gethostname(host, sizeof host - 1) != 0) return "unknown";
-  return host;
 }
 
 }  // namespace
@@ -138,7 +133,7 @@ Expected<std::unique_ptr<RunStatusPublisher>> RunStatusPublisher::Create(
   s.max_iterations = static_cast<uint32_t>(setup.swarm.max_iterations);
   s.gain_names = setup.names;
   s.best_cost = std::numeric_limits<double>::infinity();
-  s.host = Hostname();
+  s.host = ThisHost();
   s.pid = static_cast<int32_t>(::getpid());
   std::error_code ec;
   const auto absolute = std::filesystem::absolute(results_dir, ec);

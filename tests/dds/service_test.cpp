@@ -30,6 +30,7 @@
 
 #include "common/dds/config.hpp"
 #include "common/dds/messages/limits.hpp"
+#include "common/dds/messages/run_spec.hpp"
 #include "common/dds/messages/task.hpp"
 #include "common/dds/messages/traits.hpp"
 #include "common/dds/participant.hpp"
@@ -444,6 +445,68 @@ TEST_F(DdsServiceTest, RogueResultsNeverReachTheSwarm) {
     ++lines;
   }
   EXPECT_EQ(lines, 1u) << err;
+}
+
+// One live coordinator per run id (issue 12, class 1). A second coordinator of a live run id is
+// refused at start (exit 2, naming the first's pid), before its RunSpec could take the workers.
+// And one that slipped past that look (here a forged RunSpec writer: newer, then withdrawn, as
+// such a coordinator does when it ends) no longer leaves the first waiting forever: the first
+// writes its RunSpec again and finishes with the undisturbed result.
+TEST_F(DdsServiceTest, ASecondCoordinatorOfALiveRunIdIsRefusedAndAWithdrawnSpecIsWrittenAgain) {
+  const std::string config = SlowConfig(60);
+  const std::string twin = InProcessTwin(config, "", "slow");
+  const std::string run_id = "claim-" + std::to_string(::getpid());
+  StartWorker("c1");
+  const std::string out = Path("dds");
+  Child& first = StartCoordinator(run_id, config, out, 1);
+  ASSERT_TRUE(WaitForIterations(out, 2, first)) << first.Err();
+
+  Child& second = StartCoordinator(run_id, config, Path("second"), 1);
+  EXPECT_EQ(second.Wait(30s), 2) << second.Err();
+  EXPECT_NE(second.Err().find("run " + run_id + " is live on DDS domain 0: its coordinator is pid " +
+                              std::to_string(first.pid()) + " on host "),
+            std::string::npos)
+      << second.Err();
+  EXPECT_FALSE(fs::exists(Path("second") + "/checkpoint.pb"));
+
+  {
+    dds::ParticipantOptions po;
+    po.config = dds::LoopbackConfigXml(tag_);
+    auto participant = dds::Participant::Create(po);
+    ASSERT_TRUE(participant.ok()) << participant.status().message();
+    auto topic = messages::CreateTopic<messages::RunSpecMessage>(*participant);
+    auto subscriber = participant->CreateSubscriber();
+    auto publisher = participant->CreatePublisher();
+    ASSERT_TRUE(topic.ok() && subscriber.ok() && publisher.ok());
+    auto reader = messages::RunSpecReader::Create(*subscriber, *topic, dds::RunSpecQos());
+    auto writer = messages::RunSpecWriter::Create(*publisher, *topic, dds::RunSpecQos());
+    ASSERT_TRUE(reader.ok() && writer.ok());
+    std::optional<messages::RunSpecMessage> spec;
+    for (int i = 0; i < 500 && !spec; ++i) {
+      auto taken = reader->Take(
+          [&](Expected<messages::RunSpecMessage> m, const dds::SampleMeta& meta) {
+            if (m.ok() && meta.instance_state == dds::InstanceState::kAlive &&
+                m->run_id == run_id) {
+              spec = *m;
+            }
+          },
+          [](const messages::RunSpecMessage::Key&, const dds::SampleMeta&) {});
+      ASSERT_TRUE(taken.ok());
+      std::this_thread::sleep_for(10ms);
+    }
+    ASSERT_TRUE(spec.has_value()) << "the first coordinator's RunSpec never arrived";
+    messages::RunSpecMessage newer = *spec;
+    newer.session = spec->session ^ 0x5a5a5a5a5a5a5a5aull;
+    newer.created_unix_ms = spec->created_unix_ms + 1;
+    ASSERT_TRUE(writer->Write(newer).ok());  // the worker leaves the first coordinator's session
+    std::this_thread::sleep_for(1500ms);
+    ASSERT_TRUE(writer->Dispose({run_id}).ok());  // and then has no spec of the run at all
+  }
+  ASSERT_EQ(first.Wait(kRunPatience), 0) << first.Err();
+  EXPECT_NE(first.Err().find("no live worker"), std::string::npos)
+      << "the first coordinator said nothing while its worker served another session:\n"
+      << first.Err();
+  ExpectSameResult(out, twin);
 }
 
 TEST_F(DdsServiceTest, BadInputExitsTwoAndBestWithoutRunsExitsOne) {
