@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <limits>
+#include <map>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
@@ -161,6 +162,34 @@ Expected<KeptCsv> CheckCsv(const std::string& path, const std::string& header,
     start = end + 1;
   }
   return result;
+}
+
+// A run whose first iteration has no finite cost at all cannot learn: PSO compares costs, and
+// every candidate's is infinite. That is the config's doing (an integrator budget too small for
+// the episode, a box where every candidate diverges), so the run stops after that iteration with
+// InvalidArgument (exit 2) naming the failures and the fix, instead of grinding on for hours.
+Status CheckTheSearchCanLearn(const RunSetup& setup, int iteration,
+                              const std::vector<ScoredCandidate>& scored) {
+  if (iteration != 1 || scored.empty()) return Status::Ok();
+  std::map<sim::EpisodeStatus, int> failures;
+  for (const ScoredCandidate& c : scored) {
+    if (std::isfinite(c.objectives[0])) return Status::Ok();
+    ++failures[c.status];
+  }
+  std::string counts;
+  for (const auto& [status, n] : failures) {
+    counts += (counts.empty() ? "" : ", ") + std::to_string(n) + " " + sim::ToString(status);
+  }
+  const std::string fix =
+      failures.count(sim::EpisodeStatus::kTooManySteps) != 0
+          ? "raise integrator.max_steps (now " +
+                std::to_string(setup.episode.integrator.max_steps) +
+                "), relax integrator.rtol/atol, shorten the scenario, or change the search box"
+          : "change the search box or the scenario";
+  return InvalidArgument(setup.source + ": no candidate of iteration 1 has a finite cost (of " +
+                         std::to_string(scored.size()) + " candidates: " + counts +
+                         "), so the swarm has nothing to compare and cannot learn: " + fix +
+                         ". The run stops here (evaluations.csv holds the candidates)");
 }
 
 // The swarm state of a checkpoint, by kind: `swarm` for a single-objective run, `mopso` for a
@@ -683,6 +712,7 @@ Expected<TuningResult> RunParetoTuning(const RunSetup& setup, Evaluator& inner,
         !s.ok()) {
       return s;
     }
+    if (Status s = CheckTheSearchCanLearn(setup, iteration, *scored); !s.ok()) return s;
     if (observer != nullptr) {
       IterationReport report;
       report.run_id = result.run_id;
@@ -840,6 +870,7 @@ Expected<TuningResult> RunTuning(const RunSetup& setup, Evaluator& inner,
         !s.ok()) {
       return s;
     }
+    if (Status s = CheckTheSearchCanLearn(setup, iteration, *scored); !s.ok()) return s;
     if (observer != nullptr) {
       IterationReport report;
       report.run_id = result.run_id;

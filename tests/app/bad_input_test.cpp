@@ -36,7 +36,7 @@ std::string Expand(std::string text, const std::string& dir) {
   return text;
 }
 
-// Quick to refuse: none of these simulates anything.
+// Quick to refuse: none of these simulates more than a few short episodes.
 const std::vector<BadInput> kCases = {
     // Open enums and bytes (class 6), anywhere in the config.
     {"controller kind 77", "controller { kind: 77 }", "simulate -c %C",
@@ -78,6 +78,11 @@ const std::vector<BadInput> kCases = {
      "run --in-process --run-id aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa",
      "must have 1 to 63 characters (it has 70)"},
     {"run id ..", nullptr, "best --dir %D --run-id ..", "may not be '.' or '..'"},
+    // Simulates one iteration (4 episodes of 50 steps), then stops: nothing can be learnt.
+    {"every episode hits max_steps", "integrator { max_steps: 50 } optimizer { swarm_size: 4 }",
+     "run --in-process -q -c %C -o %D/results",
+     "no candidate of iteration 1 has a finite cost (of 4 candidates: 4 too_many_steps), so the "
+     "swarm has nothing to compare and cannot learn: raise integrator.max_steps (now 50)"},
     {"task timeout nan", nullptr, "coordinator --task-timeout nan -o %D/out",
      "--task-timeout: not a number of seconds: nan"},
     {"task timeout 1e9", nullptr, "coordinator --task-timeout 1e9 -o %D/out",
