@@ -280,8 +280,9 @@ Status ConvertIntegrator(const pb::Integrator& in, double t_final, const Checker
     out.dt = in.dt();
   }
   if (in.has_max_steps()) {
-    if (in.max_steps() < 1) {
-      return check.Fail("integrator.max_steps", std::to_string(in.max_steps()), "must be >= 1");
+    if (in.max_steps() < 1 || in.max_steps() > sim::kMaxIntegratorSteps) {
+      return check.Fail("integrator.max_steps", std::to_string(in.max_steps()),
+                        "must be in 1 .. " + std::to_string(sim::kMaxIntegratorSteps));
     }
     out.max_steps = in.max_steps();
   }

@@ -188,7 +188,7 @@ TEST(ConfigTest, StepRules) {
   EXPECT_THAT(EpisodeError("integrator { max_step_size_s: -1 }"),
               HasSubstr("integrator.max_step_size_s = -1: must be > 0"));
   EXPECT_THAT(EpisodeError("integrator { max_steps: 0 }"),
-              HasSubstr("integrator.max_steps = 0: must be >= 1"));
+              HasSubstr("integrator.max_steps = 0: must be in 1 .. 100000000"));
   EXPECT_THAT(EpisodeError("integrator { divergence_bound: 0 }"),
               HasSubstr("integrator.divergence_bound = 0: must be > 0"));
 }

@@ -17,13 +17,17 @@ namespace dptune::sim {
 enum class IntegratorKind { kDormandPrince, kRk4 };
 const char* ToString(IntegratorKind kind);
 
+/// The most steps an episode may be given (integrator.max_steps): at ~1 µs a step, about 100 s
+/// of one core. More would let one config keep a machine busy for days.
+inline constexpr int64_t kMaxIntegratorSteps = 100'000'000;
+
 struct IntegratorParams {
   IntegratorKind kind = IntegratorKind::kDormandPrince;
   double rtol = 1e-6;
   double atol = 1e-9;
   double dt = 0.01;          ///< RK4 step [s]
   double max_step_s = 0.0;   ///< Dormand-Prince largest step [s]; 0 = T_f / 10
-  int64_t max_steps = 1'000'000;
+  int64_t max_steps = 1'000'000;  ///< at most kMaxIntegratorSteps
   double divergence_bound = 1e6;  ///< any |q|, |p| or |z3| above this ends the episode
 };
 
