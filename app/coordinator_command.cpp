@@ -45,10 +45,20 @@ class DdsStatsFile final : public RunObserver {
   DdsStatsFile(const std::string& dir, const DdsEvaluator& evaluator, bool resume)
       : path_((std::filesystem::path(dir) / "dds_stats.json").string()), evaluator_(evaluator) {
     if (!resume) return;
-    auto text = ReadFile(path_);
-    if (!text.ok()) return;
-    auto previous = nlohmann::json::parse(*text, nullptr, false);
-    if (!previous.is_object()) return;
+    // Counters of the earlier sessions, carried on under "earlier". A file that is not what this
+    // class wrote (too large, not a JSON object) is not carried on, and the log says so.
+    constexpr std::uintmax_t kMaxBytes = 16u << 20;
+    std::error_code error;
+    const std::uintmax_t size = std::filesystem::file_size(path_, error);
+    if (error) return;  // none yet (the killed session wrote none)
+    auto text = size <= kMaxBytes ? ReadFile(path_)
+                                  : Expected<std::string>(InvalidArgument("larger than 16 MiB"));
+    auto previous = text.ok() ? nlohmann::json::parse(*text, nullptr, false) : nlohmann::json();
+    if (!previous.is_object()) {
+      spdlog::warn("{}: {}; the counters of earlier sessions are not carried on", path_,
+                   text.ok() ? "not a JSON object" : text.status().message());
+      return;
+    }
     if (previous.contains("earlier") && previous["earlier"].is_array()) {
       earlier_ = previous["earlier"];
     }
