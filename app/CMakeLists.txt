@@ -1,6 +1,16 @@
 # The `dptune` command: thin subcommand front ends over the libraries.
 add_executable(dptune main.cpp common.cpp simulate_command.cpp run_command.cpp run_common.cpp
-  report_command.cpp)
+  report_command.cpp version.cpp)
+# `dptune --version` names the commit it was built from: git_version.h, written at every build
+# (only when the commit or its dirty flag changed).
+add_custom_target(dptune_git_version
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/git_version.h
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/git_version.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/git_version.h
+  COMMENT "git commit for dptune --version")
+add_dependencies(dptune dptune_git_version)
+target_include_directories(dptune PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
+target_compile_definitions(dptune PRIVATE DPTUNE_VERSION="${PROJECT_VERSION}")
 if(DPTUNE_WITH_DDS)
   target_sources(dptune PRIVATE coordinator_command.cpp worker_command.cpp best_command.cpp
     status_command.cpp dds_run.cpp)

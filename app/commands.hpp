@@ -4,6 +4,7 @@
 /// (0 ok, 1 runtime failure, 2 bad input).
 
 #include <functional>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
@@ -24,6 +25,9 @@ void AddStatusCommand(CLI::App& app, Action& run);
 /// A CLI11 check for a duration in seconds: a finite number in [lo, hi]. CLI::Range lets NaN
 /// through (every comparison with it is false), so durations use this instead.
 CLI::Validator SecondsIn(double lo, double hi);
+
+/// `dptune --version`: version, git commit, Cyclone DDS, protobuf and Eigen versions.
+std::string VersionText();
 
 /// Prints a Status to stderr and returns its exit code.
 int Fail(const Status& status);

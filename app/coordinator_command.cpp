@@ -223,8 +223,12 @@ int RunCoordinator(const CoordinatorParams& params) {
                stats.scheduler.reissued(), stats.scheduler.duplicates, stats.scheduler.late,
                stats.scheduler.dropped_total());
   if (!result.ok()) {
-    (void)(*publisher)->PublishFailed(result.status().message());
     const bool interrupted = options->stop_requested != nullptr && options->stop_requested->load();
+    if (interrupted) {
+      (void)(*publisher)->PublishInterrupted();
+    } else {
+      (void)(*publisher)->PublishFailed(result.status().message());
+    }
     if (interrupted && std::filesystem::exists(std::filesystem::path(options->output_dir) /
                                                "checkpoint.pb")) {
       // Stopped by a signal while no worker could take the iteration's tasks: the checkpoint
@@ -243,6 +247,11 @@ int RunCoordinator(const CoordinatorParams& params) {
                      options->output_dir);
       }
     }
+    if (interrupted) {
+      // Stopped by the user, not failed: the conventional status of the signal (130, 143).
+      std::fprintf(stderr, "dptune: %s\n", result.status().message().c_str());
+      return InterruptedExitCode();
+    }
     return Fail(result.status());
   }
   const bool interrupted = result->stop_detail == "interrupted";
@@ -256,11 +265,12 @@ int RunCoordinator(const CoordinatorParams& params) {
   if (!report_status.ok()) {
     spdlog::warn("run {}: report.html not written: {}", result->run_id, report_status.message());
   }
+  WarnOfGainsAtBounds(*result);
   if (!o.quiet) {
     PrintRunSummary(*result, options->output_dir);
     if (report_status.ok()) std::printf("report in %s/report.html\n", options->output_dir.c_str());
   }
-  return 0;
+  return interrupted ? InterruptedExitCode() : 0;
 }
 
 void AddCoordinatorCommand(CLI::App& app, Action& run) {

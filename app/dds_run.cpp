@@ -98,6 +98,10 @@ SecurityOptions& MutableRunSecurity() {
 
 void AddRunSecurityOptions(CLI::App& run_cmd) {
   AddSecurityOptions(run_cmd, MutableRunSecurity(), "coordinator");
+  // DDS Security secures the DDS run; --in-process has no DDS to secure.
+  if (CLI::Option* in_process = run_cmd.get_option_no_throw("--in-process")) {
+    run_cmd.get_option("--security")->excludes(in_process);
+  }
 }
 
 const SecurityOptions& RunSecurity() { return MutableRunSecurity(); }
@@ -170,7 +174,7 @@ int RunWithLocalWorkers(const RunCommandOptions& o) {
 
   done.store(true);
   monitor.join();
-  if (code == 0) {
+  if (code == 0 || (StopRequested().load() && code == InterruptedExitCode())) {
     for (pid_t pid : children) ::kill(pid, SIGTERM);
     Reap(children, 5000ms);
   } else {

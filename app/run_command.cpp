@@ -43,11 +43,12 @@ int RunInProcess(const RunCommandOptions& o) {
   if (!report_status.ok()) {
     spdlog::warn("run {}: report.html not written: {}", result->run_id, report_status.message());
   }
+  WarnOfGainsAtBounds(*result);
   if (!o.quiet) {
     PrintRunSummary(*result, options->output_dir);
     if (report_status.ok()) std::printf("report in %s/report.html\n", options->output_dir.c_str());
   }
-  return 0;
+  return result->stop_detail == "interrupted" ? InterruptedExitCode() : 0;
 }
 
 }  // namespace
@@ -59,14 +60,17 @@ void AddRunCommand(CLI::App& app, Action& run) {
       "Tune the controller gains: a coordinator and N local worker processes over DDS (default), "
       "or all in this process with --in-process. Without -c, reproduces the paper's tuning.");
   AddTuningOptions(*cmd, *o);
-  cmd->add_flag("--in-process", o->in_process,
-                "Evaluate episodes on threads of this process (no DDS)");
+  CLI::Option* in_process = cmd->add_flag("--in-process", o->in_process,
+                                          "Evaluate episodes on threads of this process (no DDS)");
+  // Flags of the other mode are refused, not ignored (issue 13, item 15).
   cmd->add_option("--threads", o->threads,
                   "Episode threads for --in-process (default: number of cores)")
-      ->check(CLI::Range(1, 1024));
+      ->check(CLI::Range(1, 1024))
+      ->needs(in_process);
   cmd->add_option("-w,--workers", o->workers,
                   "Local worker processes for the DDS run (default: number of cores)")
-      ->check(CLI::Range(1, 256));
+      ->check(CLI::Range(1, 256))
+      ->excludes(in_process);
   cmd->callback([&run, o] {
     run = [o] { return o->in_process ? RunInProcess(*o) : RunWithLocalWorkers(*o); };
   });

@@ -7,14 +7,18 @@
 #include <thread>
 
 #include "app/commands.hpp"
+#include "common/logging.hpp"
 #include "common/run_id.hpp"
 
 namespace dptune::app {
 namespace {
 
 std::atomic<bool> g_stop_requested{false};
+std::atomic<int> g_stop_signal{0};  // the first stop signal
 
 void OnStopSignal(int signal) {
+  int none = 0;
+  g_stop_signal.compare_exchange_strong(none, signal);
   if (g_stop_requested.exchange(true)) {
     std::signal(signal, SIG_DFL);
     std::raise(signal);
@@ -105,6 +109,11 @@ void InstallStopSignalHandlers() {
 
 const std::atomic<bool>& StopRequested() { return g_stop_requested; }
 
+int InterruptedExitCode() {
+  const int signal = g_stop_signal.load();
+  return 128 + (signal != 0 ? signal : SIGINT);
+}
+
 void PrintRunSummary(const TuningResult& r, const std::string& output_dir) {
   std::printf("run %s: %s after %d iterations, %lld evaluations (%lld from the cache), %.2f s\n",
               r.run_id.c_str(),
@@ -112,11 +121,23 @@ void PrintRunSummary(const TuningResult& r, const std::string& output_dir) {
                                     : r.stop_detail.c_str(),
               r.iterations, static_cast<long long>(r.evaluations),
               static_cast<long long>(r.cache_hits), r.elapsed_s);
-  std::printf("best ISE %.10g with", r.best_cost);
+  std::printf("%s %.10g with", r.cost_label.c_str(), r.best_cost);
   for (size_t i = 0; i < r.names.size() && i < r.best_position.size(); ++i) {
     std::printf(" %s=%.10g", r.names[i].c_str(), r.best_position[i]);
   }
+  if (r.front_size > 0) {
+    // The pick is one member of the front; the progress line showed the front's lowest value.
+    std::printf("\nPareto front of %d member(s), lowest %s on it %.10g (pareto.csv; pick another "
+                "with dptune best --dir %s --weights ...)",
+                r.front_size, r.cost_label.substr(0, r.cost_label.find(' ')).c_str(),
+                r.front_lowest_first, output_dir.c_str());
+  }
   std::printf("\nresults in %s\n", output_dir.c_str());
+}
+
+void WarnOfGainsAtBounds(const TuningResult& r) {
+  const std::string advice = AtBoundsAdvice(r.at_bounds);
+  if (!advice.empty()) spdlog::warn("run {}: {}", r.run_id, advice);
 }
 
 }  // namespace dptune::app

@@ -41,9 +41,15 @@ int DefaultThreads();
 /// SIGINT/SIGTERM ask the run to stop after the current iteration (a second signal kills).
 void InstallStopSignalHandlers();
 const std::atomic<bool>& StopRequested();
+/// The exit status of a run that a stop signal ended (after its final checkpoint and partial
+/// results): 128 + the signal, 130 for SIGINT and 143 for SIGTERM, as shells report them.
+int InterruptedExitCode();
 
 /// The closing lines on stdout: best cost, gains, stop reason, where the results are.
 void PrintRunSummary(const TuningResult& result, const std::string& output_dir);
+
+/// A warning (shown with -q too) when gains of the best lie on a search bound (issue 13, item 7).
+void WarnOfGainsAtBounds(const TuningResult& result);
 
 /// `dptune run` without --in-process (coordinator + local workers over DDS).
 int RunWithLocalWorkers(const RunCommandOptions& o);

@@ -11,6 +11,7 @@
 #include "common/logging.hpp"
 #include "coordinator/report/run_report.hpp"
 #include "worker/episode_summary.hpp"
+#include "worker/sim/gains.hpp"
 
 namespace dptune::app {
 namespace {
@@ -24,6 +25,24 @@ struct SimulateOptions {
   std::string compare_gains;       ///< a second episode with these gain overrides
   std::string compare_controller;  ///< a second episode with this controller
 };
+
+// "--gains kq1=5" for a controller without K_q changes nothing: say so (issue 13, item 14).
+// `assignments` is already checked (ApplyGainAssignments).
+void WarnOfIneffectiveGains(const std::string& flag, const std::string& assignments,
+                            sim::ControllerKind kind) {
+  std::string which;
+  for (size_t start = 0; start < assignments.size();) {
+    size_t end = assignments.find(',', start);
+    if (end == std::string::npos) end = assignments.size();
+    const std::string name = assignments.substr(start, assignments.find('=', start) - start);
+    if (!sim::GainAffects(kind, name)) which += (which.empty() ? "" : ", ") + name;
+    start = end + 1;
+  }
+  if (!which.empty()) {
+    spdlog::warn("{} {}: the {} controller has no K_q, so these gains change nothing", flag,
+                 which, sim::ToString(kind));
+  }
+}
 
 bool Comparing(const SimulateOptions& o) {
   return !o.compare_gains.empty() || !o.compare_controller.empty();
@@ -40,6 +59,7 @@ int RunSimulate(const SimulateOptions& o) {
   if (o.controller == "modified") spec->controller.kind = sim::ControllerKind::kModified;
   if (!o.gains.empty()) {
     if (Status s = ApplyGainAssignments(o.gains, spec->controller.gains); !s.ok()) return Fail(s);
+    WarnOfIneffectiveGains("--gains", o.gains, spec->controller.kind);
   }
   if (Status s = ValidateGains(spec->controller, "--gains"); !s.ok()) return Fail(s);
   // The second episode: the first one's spec with the --compare changes applied.
@@ -57,6 +77,7 @@ int RunSimulate(const SimulateOptions& o) {
           !s.ok()) {
         return Fail(s.WithContext("--compare"));
       }
+      WarnOfIneffectiveGains("--compare", o.compare_gains, compare_spec->controller.kind);
     }
     if (Status s = ValidateGains(compare_spec->controller, "--compare"); !s.ok()) return Fail(s);
   }

@@ -608,7 +608,7 @@ Expected<std::vector<SearchParameter>> ToSearchSpace(const pb::RunConfig& config
     if (!(p.lower() < p.upper())) {
       return check.Fail(named + ".lower", Num(p.lower()), "must be < upper = " + Num(p.upper()));
     }
-    if (original && p.name().rfind("kq", 0) == 0) {
+    if (original && !sim::GainAffects(sim::ControllerKind::kOriginal, p.name())) {
       return check.Fail(named, "the original controller has no K_q: tuning it changes nothing");
     }
     if (!(p.lower() > 0.0)) {

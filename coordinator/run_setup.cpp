@@ -125,7 +125,8 @@ Expected<RunSetup> MakeRunSetup(pb::RunConfig config, const std::string& source,
   if (!search.ok()) return search.status();
   if (search->empty()) {
     return InvalidArgument(source + ": search: no free gains: list at least one, e.g. "
-                                    "search { name: \"kq1\" lower: 0.001 upper: 10 }");
+                                    "search { name: \"kq1\" lower: 0.001 upper: 10 }, or run the "
+                                    "config's own gains with `dptune simulate -c " + source + "`");
   }
   setup.scenarios = std::move(*scenarios);
   setup.episode = setup.scenarios.front().episode;
@@ -175,6 +176,35 @@ Expected<RunSetup> LoadRunSetup(const std::string& path, std::optional<uint64_t>
   auto config = LoadConfigFile(path);
   if (!config.ok()) return config.status();
   return MakeRunSetup(std::move(*config), path, seed_override);
+}
+
+std::vector<GainAtBound> GainsAtBounds(const RunSetup& setup, const std::vector<double>& position) {
+  std::vector<GainAtBound> out;
+  const size_t n = std::min({position.size(), setup.names.size(), setup.bounds.lower.size(),
+                             setup.bounds.upper.size()});
+  for (size_t i = 0; i < n; ++i) {
+    const double lower = setup.bounds.lower[i], upper = setup.bounds.upper[i];
+    const double tolerance = 1e-9 * (upper - lower);
+    if (position[i] <= lower + tolerance) {
+      out.push_back({setup.names[i], "lower"});
+    } else if (position[i] >= upper - tolerance) {
+      out.push_back({setup.names[i], "upper"});
+    }
+  }
+  return out;
+}
+
+std::string AtBoundsAdvice(const std::vector<GainAtBound>& at_bounds) {
+  if (at_bounds.empty()) return "";
+  std::string which;
+  for (const GainAtBound& g : at_bounds) {
+    which += (which.empty() ? "" : ", ") + g.name + " (" + g.side + ")";
+  }
+  return std::to_string(at_bounds.size()) + " gain(s) ended on a bound of the search box: " +
+         which +
+         ". The box, not the physics, chose them: widen search[].lower/upper, or make large "
+         "gains cost something (cost.objectives with effort, thruster limits); see "
+         "docs/optimizer.md, \"Gains on the bounds\"";
 }
 
 }  // namespace dptune

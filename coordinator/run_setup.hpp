@@ -62,6 +62,20 @@ inline std::string SwarmLabel(const RunSetup& setup) {
   return std::to_string(setup.islands.islands) + " islands x " + std::to_string(size);
 }
 
+/// A gain of a result that lies on its search bound (issue 13, item 7): the box, not the physics,
+/// chose it.
+struct GainAtBound {
+  std::string name;
+  const char* side = "";  ///< "lower" or "upper"
+};
+
+/// The gains of `position` within 1e-9 of the box's width of a bound (CLAMP puts them exactly
+/// there; REFLECT and RANDOM_BACK near it), in search order.
+std::vector<GainAtBound> GainsAtBounds(const RunSetup& setup, const std::vector<double>& position);
+
+/// The warning for a result with gains on bounds: which, and what to do about it. "" for none.
+std::string AtBoundsAdvice(const std::vector<GainAtBound>& at_bounds);
+
 /// Validates everything a run needs: episode, search space (at least one parameter), optimiser.
 Expected<RunSetup> MakeRunSetup(pb::RunConfig config, const std::string& source,
                                 std::optional<uint64_t> seed_override);

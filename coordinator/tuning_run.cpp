@@ -1,6 +1,7 @@
 #include "coordinator/tuning_run.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <limits>
 #include <map>
@@ -162,6 +163,13 @@ Expected<KeptCsv> CheckCsv(const std::string& path, const std::string& header,
     start = end + 1;
   }
   return result;
+}
+
+// "ISE", "EFFORT": an objective as the config spells it.
+std::string ObjectiveLabel(Objective objective) {
+  std::string name(ToString(objective));
+  for (char& c : name) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return name;
 }
 
 // A run whose first iteration has no finite cost at all cannot learn: PSO compares costs, and
@@ -361,13 +369,17 @@ nlohmann::json BestJson(const TuningResult& r, const RunSetup& setup, bool finis
   for (Objective o : setup.objectives) objectives.push_back(std::string(ToString(o)));
   j["objectives"] = objectives;
   j["stop_reason"] = finished ? std::string(pso::ToString(r.stop_reason)) : "running";
+  // Gains of the best on a bound of the box (name -> "lower" / "upper"); {} when none.
+  j["at_bounds"] = nlohmann::json::object();
+  for (const GainAtBound& g : r.at_bounds) j["at_bounds"][g.name] = g.side;
   if (!r.stop_detail.empty()) j["stop_detail"] = r.stop_detail;
   j["seed"] = r.seed;
   j["elapsed_s"] = r.elapsed_s;
   j["evaluator"] = r.evaluator;
   j["config_hash"] = std::to_string(setup.config_hash);
   j["controller"] = sim::ToString(setup.episode.controller.kind);
-  j["state"] = finished ? "finished" : "running";
+  // An unfinished run that a signal stopped (its process ended) is "interrupted", not "running".
+  j["state"] = finished ? "finished" : r.stop_detail == "interrupted" ? "interrupted" : "running";
   return j;
 }
 
@@ -626,6 +638,7 @@ IterationReport FinalReport(const TuningResult& result, const RunSetup& setup, i
   report.iteration = result.iterations;
   report.max_iterations = max_iterations;
   report.best_cost = result.best_cost;
+  report.cost_label = result.cost_label;
   report.best_position = result.best_position;
   report.names = &setup.names;
   report.evaluations = result.evaluations;
@@ -719,6 +732,7 @@ Expected<TuningResult> RunParetoTuning(const RunSetup& setup, Evaluator& inner,
       report.iteration = swarm.iteration();
       report.max_iterations = setup.mopso.max_iterations;
       report.best_cost = best_first;
+      report.cost_label = "front's lowest " + ObjectiveLabel(setup.objectives[0]);
       report.mean_cost = mean;
       report.names = &setup.names;
       report.evaluations = evaluations;
@@ -762,6 +776,13 @@ Expected<TuningResult> RunParetoTuning(const RunSetup& setup, Evaluator& inner,
     result.best_cost = pick.objectives[0];
   } else {
     result.best_cost = std::numeric_limits<double>::infinity();
+  }
+  result.at_bounds = GainsAtBounds(setup, result.best_position);
+  result.cost_label = ObjectiveLabel(setup.objectives[0]) + " of the front's pick (equal weights)";
+  result.front_size = static_cast<int>(front.size());
+  result.front_lowest_first = std::numeric_limits<double>::infinity();
+  for (const pso::ParetoPoint& p : front) {
+    result.front_lowest_first = std::min(result.front_lowest_first, p.objectives[0]);
   }
   nlohmann::json best = BestJson(result, setup, finished);
   best["pareto_size"] = front.size();
@@ -877,6 +898,7 @@ Expected<TuningResult> RunTuning(const RunSetup& setup, Evaluator& inner,
       report.iteration = swarm->iteration();
       report.max_iterations = setup.swarm.max_iterations;
       report.best_cost = swarm->best_cost();
+      report.cost_label = "best " + ObjectiveLabel(setup.objectives[0]);
       report.mean_cost = record.mean_cost;
       report.best_position = swarm->best_position();
       report.names = &setup.names;
@@ -893,6 +915,8 @@ Expected<TuningResult> RunTuning(const RunSetup& setup, Evaluator& inner,
   if (Status s = writer.Flush(); !s.ok()) return s;
   result.best_cost = swarm->best_cost();
   result.best_position = swarm->best_position();
+  result.at_bounds = GainsAtBounds(setup, result.best_position);
+  result.cost_label = "best " + ObjectiveLabel(setup.objectives[0]);
   result.iterations = swarm->iteration();
   result.evaluations = evaluations;
   result.cache_hits = cache_hits();

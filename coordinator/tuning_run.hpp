@@ -33,6 +33,9 @@ struct IterationReport {
   int iteration = 0;
   int max_iterations = 0;
   double best_cost = 0.0;
+  /// What best_cost is, for the progress line: "best ISE", or for a multi-objective run "front's
+  /// lowest ISE" (issue 13, item 11).
+  std::string cost_label = "best";
   double mean_cost = 0.0;
   std::vector<double> best_position;
   const std::vector<std::string>* names = nullptr;
@@ -56,6 +59,12 @@ struct TuningResult {
   uint64_t seed = 0;
   double elapsed_s = 0.0;
   std::string evaluator;
+  std::vector<GainAtBound> at_bounds;  ///< best_position's gains on a search bound
+  /// What best_cost is: "best ISE" (the objective), or for a multi-objective run "ISE of the
+  /// front's pick (equal weights)".
+  std::string cost_label = "best ISE";
+  int front_size = 0;               ///< multi-objective: members of the Pareto front
+  double front_lowest_first = 0.0;  ///< multi-objective: the front's lowest first objective
 };
 
 class RunObserver {

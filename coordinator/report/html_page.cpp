@@ -37,6 +37,8 @@ figure { margin: 0; background: var(--card); border: 1px solid var(--line); bord
   padding: 10px 12px 8px; break-inside: avoid; page-break-inside: avoid; position: relative; }
 figcaption { font-weight: 600; margin: 0 0 2px 4px; }
 svg.chart { width: 100%; height: auto; display: block; }
+.warning { border: 1px solid #e0b252; border-radius: 6px; background: #fff8e6; color: #5c4400;
+  padding: 8px 14px; margin: 10px 0; }
 .missing { border: 1px dashed #9aa5b1; border-radius: 6px; color: var(--muted); background: #fafbfc;
   padding: 28px 18px; text-align: center; margin: 8px 0; }
 table { border-collapse: collapse; background: var(--card); font-variant-numeric: tabular-nums;

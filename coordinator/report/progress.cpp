@@ -8,6 +8,8 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "common/logging.hpp"
+
 namespace dptune::report {
 namespace {
 
@@ -50,7 +52,9 @@ TerminalProgress::TerminalProgress(TerminalProgressOptions options)
 TerminalProgress::~TerminalProgress() { Finish(); }
 
 void TerminalProgress::Finish() {
-  if (line_open_ && options_.out != nullptr) {
+  if (line_open_ && options_.out == stderr) {
+    LiveLine::Release();
+  } else if (line_open_ && options_.out != nullptr) {
     std::fputc('\n', options_.out);
     std::fflush(options_.out);
   }
@@ -89,9 +93,9 @@ std::string TerminalProgress::StatusLine(const IterationReport& r) {
   const std::optional<double> eta = EtaSeconds(r);
   const std::string eta_text = r.finished ? "done" : (eta ? "\u2264 " + FormatDuration(*eta) : "?");
   std::snprintf(buf, sizeof buf,
-                "iter %d/%d \u2502 best %.8g \u2502 %.0f evals/s \u2502 %s %d \u2502 %s \u2502 "
+                "iter %d/%d \u2502 %s %.8g \u2502 %.0f evals/s \u2502 %s %d \u2502 %s \u2502 "
                 "ETA %s",
-                r.iteration, r.max_iterations, r.best_cost, rate, options_.workers_label.c_str(),
+                r.iteration, r.max_iterations, r.cost_label.c_str(), r.best_cost, rate, options_.workers_label.c_str(),
                 WorkersAlive(), FormatDuration(r.elapsed_s).c_str(),
                 eta_text.c_str());
   return buf;
@@ -114,12 +118,19 @@ void TerminalProgress::OnIteration(const IterationReport& r) {
       gains += item;
     }
     if (!gains.empty()) gains = "  [" + gains + "]";
+    // Periodic: the first line, then at most one per min_plain_interval_s (a log file of a long
+    // run stays readable), each with the ETA.
+    if (plain_lines_ > 0 && r.elapsed_s - last_draw_s_ < options_.min_plain_interval_s) return;
+    ++plain_lines_;
+    last_draw_s_ = r.elapsed_s;
+    const std::optional<double> eta = EtaSeconds(r);
+    const std::string eta_text = eta ? "\u2264 " + FormatDuration(*eta) : "?";
     std::fprintf(options_.out,
-                 "iter %4d/%d  best %.8g%s  evals %" PRId64 "  cache hits %" PRId64
-                 "  %.0f evals/s  %s %d  %.2f s\n",
-                 r.iteration, r.max_iterations, r.best_cost, gains.c_str(), r.evaluations,
-                 r.cache_hits,
-                 r.evaluations_per_s, options_.workers_label.c_str(), WorkersAlive(), r.elapsed_s);
+                 "iter %4d/%d  %s %.8g%s  evals %" PRId64 "  cache hits %" PRId64
+                 "  %.0f evals/s  %s %d  %.2f s  ETA %s\n",
+                 r.iteration, r.max_iterations, r.cost_label.c_str(), r.best_cost, gains.c_str(),
+                 r.evaluations, r.cache_hits, r.evaluations_per_s, options_.workers_label.c_str(),
+                 WorkersAlive(), r.elapsed_s, eta_text.c_str());
     std::fflush(options_.out);
     return;
   }
@@ -137,10 +148,14 @@ void TerminalProgress::OnIteration(const IterationReport& r) {
     while (cut < line.size() && (static_cast<unsigned char>(line[cut]) & 0xC0) == 0x80) ++cut;
   }
   line.resize(cut);
-  std::fprintf(options_.out, "\r%s\x1b[K", line.c_str());
+  if (options_.out == stderr) {
+    LiveLine::Show(line);  // log lines written meanwhile erase it and draw it again below them
+  } else {
+    std::fprintf(options_.out, "\r%s\x1b[K", line.c_str());
+    std::fflush(options_.out);
+  }
   line_open_ = true;
   if (r.finished) Finish();
-  std::fflush(options_.out);
 }
 
 }  // namespace dptune::report

@@ -2,8 +2,9 @@
 /// Live progress of a tuning run on stderr.
 ///
 /// On a terminal: one status line (iteration / max, best cost, evaluations/s, workers alive,
-/// elapsed, ETA) rewritten in place with '\r' and finished with a newline when the run ends.
-/// Otherwise (a pipe, a log file, TERM=dumb): one plain line per iteration.
+/// elapsed, ETA) rewritten in place with '\r' and finished with a newline when the run ends; on
+/// stderr it is a LiveLine, so log lines never land on it. Otherwise (a pipe, a log file,
+/// TERM=dumb): a plain line with the ETA for the first iteration, then every few seconds.
 
 #include <cstdio>
 #include <functional>
@@ -28,6 +29,8 @@ struct TerminalProgressOptions {
   int workers = 0;
   /// Redraw the live line at most this often [s] (the last line is always drawn).
   double min_redraw_interval_s = 0.1;
+  /// Not a terminal: a plain line for the first iteration, then at most one this often [s].
+  double min_plain_interval_s = 5.0;
   /// Width of the live line; 0: the terminal's width (80 if unknown).
   int columns = 0;
 };
@@ -62,6 +65,7 @@ class TerminalProgress final : public RunObserver {
   double first_elapsed_s_ = 0.0;
   double last_draw_s_ = -1e300;
   double last_rate_ = 0.0;
+  int plain_lines_ = 0;
 };
 
 /// "1.2 s", "3 min 05 s", "2 h 07 min".

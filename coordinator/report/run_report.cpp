@@ -174,6 +174,7 @@ void LoadTrajectory(Context& ctx, EpisodeView& e, const std::string& state) {
   std::string why;
   e.trajectory = ReadTrajectory(ctx.dir / e.trajectory_file, why);
   if (!e.trajectory) {
+    if (state == "interrupted") why += " (the run was interrupted: resume it to finish)";
     if (state == "running") why += " (the run was interrupted or has not finished)";
     e.trajectory_missing = why;
     ctx.missing.push_back(why);
@@ -578,6 +579,18 @@ std::string RunReport(Context& ctx, const json& best, const std::string& best_pr
                 TextAt(best, "evaluator"), "card-elapsed"));
   page.Raw(Card("seed", TextAt(best, "seed", "?"), "", "card-seed"));
   page.Raw("</div>\n");
+  // Gains on a bound of the search box (issue 13, item 7): the box chose them, say so up front.
+  if (best.contains("at_bounds") && best["at_bounds"].is_object() && !best["at_bounds"].empty()) {
+    std::string which;
+    for (const auto& [name, side] : best["at_bounds"].items()) {
+      which += (which.empty() ? "" : ", ") + EscapeXml(name) + " (" +
+               EscapeXml(side.is_string() ? side.get<std::string>() : "?") + ")";
+    }
+    page.Raw("<p class=\"warning\" id=\"at-bounds\"><b>Gains on the search bounds:</b> " + which +
+             ". The box, not the physics, chose them: widen <code>search[].lower/upper</code>, "
+             "or make large gains cost something (an effort objective, thruster limits). See "
+             "docs/optimizer.md, \u201cGains on the bounds\u201d.</p>\n");
+  }
 
   // Convergence (Fig. 7).
   page.Raw("<h2>Convergence <span class=\"ref\">(paper Fig. 7)</span></h2>\n");

@@ -3,8 +3,10 @@
 #include <signal.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <thread>
 #include <vector>
@@ -85,6 +87,15 @@ const std::vector<BadInput> kCases = {
      "run --in-process -q -c %C -o %D/results",
      "no candidate of iteration 1 has a finite cost (of 4 candidates: 4 too_many_steps), so the "
      "swarm has nothing to compare and cannot learn: raise integrator.max_steps (now 50)"},
+    // Flags of the other mode, refused rather than ignored (issue 13, item 15).
+    {"threads without in-process", nullptr, "run --threads 2 -o %D/out",
+     "--threads requires --in-process"},
+    {"workers with in-process", nullptr, "run --in-process -w 2 -o %D/out",
+     "--in-process excludes --workers"},
+    {"security with in-process", nullptr, "run --in-process --security %D -o %D/out", "--security"},
+    {"mistyped command", nullptr, "simulat -c x", "unknown command 'simulat'; did you mean 'simulate'?"},
+    {"unknown command", nullptr, "--log-level warn xyzzy",
+     "unknown command 'xyzzy' (commands: simulate, run, report"},
     {"task timeout nan", nullptr, "coordinator --task-timeout nan -o %D/out",
      "--task-timeout: not a number of seconds: nan"},
     {"task timeout 1e9", nullptr, "coordinator --task-timeout 1e9 -o %D/out",
@@ -201,7 +212,7 @@ TEST(ResultsDirectoryTest, ASecondWriterIsRefusedAKilledOnesLockIsTakenOver) {
   // The resumed run would go on for 100000 iterations: SIGINT it once it has taken the lock.
   const CliResult resumed = RunDptune("run --in-process -q --resume " + dir +
                                       "/out & p=$!; sleep 1; kill -INT $p; wait $p");
-  EXPECT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_EQ(resumed.exit_code, 128 + SIGINT) << resumed.err;
   EXPECT_THAT(resumed.err, Not(HasSubstr("in use")));
   EXPECT_FALSE(fs::exists(dir + "/out/run.lock"));  // released on exit
   fs::remove_all(dir);
@@ -216,6 +227,52 @@ TEST(QuietTest, QuietStillShowsWarnings) {
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.out, "");
   EXPECT_THAT(r.err, HasSubstr("report.html not written"));
+  fs::remove_all(dir);
+}
+
+// Gains that change nothing are said to (issue 13, item 14): --gains kq1 with the original
+// controller, which has no K_q. The episode still runs (exit 0).
+TEST(WarningsTest, GainsTheControllerIgnoresAreNamed) {
+  const CliResult r = RunDptune("simulate --controller original --gains kq1=5,kp1=2");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("--gains kq1: the original controller has no K_q, so these gains "
+                               "change nothing"));
+  const CliResult modified = RunDptune("simulate --gains kq1=5");
+  EXPECT_EQ(modified.exit_code, 0) << modified.err;
+  EXPECT_THAT(modified.err, Not(HasSubstr("change nothing")));
+}
+
+// `dptune --version` names the build: version, the commit it was built from (this checkout's),
+// and the library versions (issue 13, item 15).
+TEST(CommandLineTest, VersionNamesTheCommitAndTheLibraries) {
+  const CliResult r = RunDptune("--version");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  for (const char* part : {"dptune ", " (git ", "Cyclone DDS ", "protobuf ", "Eigen "}) {
+    EXPECT_THAT(r.out, HasSubstr(part)) << r.out;
+  }
+  const std::string dir = FreshDir("version");
+  const std::string command = std::string("git -C ") + DPTUNE_SOURCE_DIR +
+                              " rev-parse --short=12 HEAD > " + dir + "/head 2>/dev/null";
+  if (std::system(command.c_str()) == 0) {
+    std::string head;
+    std::getline(std::ifstream(dir + "/head"), head);
+    EXPECT_THAT(r.out, HasSubstr("(git " + head)) << "built from another commit than this checkout";
+  }
+  fs::remove_all(dir);
+}
+
+// `scripts/bootstrap --help` prints its usage, not its code (issue 13, item 15).
+TEST(CommandLineTest, BootstrapHelpIsItsUsage) {
+  const std::string dir = FreshDir("bootstrap-help");
+  const std::string command = std::string(DPTUNE_SOURCE_DIR) + "/scripts/bootstrap --help > " +
+                              dir + "/out";
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  std::ifstream in(dir + "/out");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text.rfind("Installs what dptune needs", 0), 0u) << text;
+  EXPECT_THAT(text, HasSubstr("scripts/bootstrap --test"));
+  EXPECT_THAT(text, Not(HasSubstr("set -euo"))) << text;
+  EXPECT_THAT(text, Not(HasSubstr("#"))) << text;
   fs::remove_all(dir);
 }
 

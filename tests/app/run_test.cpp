@@ -67,13 +67,14 @@ int InterruptedRun(const std::string& config, const std::string& out) {
 }
 
 // Runs CONFIG (of `iterations` iterations) whole into DIR/whole, and into DIR/parts interrupted
-// by SIGINT: exit 0, a partial best.json ("running", "interrupted") before the last iteration.
+// by SIGINT: exit 130 (128 + SIGINT, after the final checkpoint), a partial best.json (state
+// and stop_detail "interrupted") before the last iteration.
 void RunWholeAndInterrupted(const std::string& config, const std::string& dir, int iterations) {
   const CliResult whole = RunDptune("run --in-process -q -c " + config + " -o " + dir + "/whole");
   ASSERT_EQ(whole.exit_code, 0) << whole.err;
-  ASSERT_EQ(InterruptedRun(config, dir + "/parts"), 0);
+  ASSERT_EQ(InterruptedRun(config, dir + "/parts"), 128 + SIGINT);
   const auto partial = ReadJson(dir + "/parts/best.json");
-  EXPECT_EQ(partial["state"], "running");
+  EXPECT_EQ(partial["state"], "interrupted");
   EXPECT_EQ(partial["stop_detail"], "interrupted");
   ASSERT_LT(partial["iterations"].get<int>(), iterations)
       << "the run finished before the signal: make it longer";
@@ -143,8 +144,8 @@ TEST(RunCliTest, FullDiskIsAClearErrorAtStart) {
 TEST(RunCliTest, InterruptAndResumeGiveTheUninterruptedResult) {
   const std::string dir = FreshDir("run-signal");
   // Long enough that the SIGINT (after 300 ms) lands mid-run; under a sanitizer an iteration is
-  // 10-30x slower, so a quarter of the iterations still leaves a wide margin.
-  const int iterations = kSanitized ? 30 : 120;
+  // 10-30x slower (~0.8 s under ASan here), so an eighth of the iterations still leaves a margin.
+  const int iterations = kSanitized ? 15 : 120;
   const std::string config = WriteConfig(
       dir, "optimizer { max_iterations: " + std::to_string(iterations) +
                " max_stall_iterations: 1000 cache: false }");
@@ -171,9 +172,9 @@ scenario { t_final_s: 600 }
 cost { objectives: [ISE, EFFORT] }
 search { name: "kq1" lower: 0.01 upper: 10 }
 search { name: "kq3" lower: 0.01 upper: 10 }
-optimizer { swarm_size: 16 max_iterations: )" << (kSanitized ? 50 : 200) << R"( seed: 3 archive_size: 40 }
+optimizer { swarm_size: 16 max_iterations: )" << (kSanitized ? 25 : 200) << R"( seed: 3 archive_size: 40 }
 )";
-  ASSERT_NO_FATAL_FAILURE(RunWholeAndInterrupted(config, dir, kSanitized ? 50 : 200));
+  ASSERT_NO_FATAL_FAILURE(RunWholeAndInterrupted(config, dir, kSanitized ? 25 : 200));
 
   // A single-objective config is refused for this checkpoint, before anything is written.
   const std::string scalar = WriteConfig(dir, "optimizer { max_iterations: 3 }");
@@ -185,7 +186,7 @@ optimizer { swarm_size: 16 max_iterations: )" << (kSanitized ? 50 : 200) << R"( 
 
   // Without -c, the resumed run loads its own config (parts/config.textproto), as the
   // coordinator does: not the paper's, whose checkpoint kind and hash differ.
-  const CliResult resumed = RunDptune("run --in-process -q --resume " + dir + "/parts");
+  const CliResult resumed = RunDptune("run --in-process --resume " + dir + "/parts");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
   std::ifstream a_front(dir + "/whole/pareto.csv"), b_front(dir + "/parts/pareto.csv");
   std::stringstream a_text, b_text;
@@ -199,6 +200,12 @@ optimizer { swarm_size: 16 max_iterations: )" << (kSanitized ? 50 : 200) << R"( 
     EXPECT_EQ(a[key], b[key]) << key;
   }
   EXPECT_EQ(b["state"], "finished");
+  // The summary says what its numbers are (issue 13, item 11): the pick's ISE is not the front's
+  // lowest, which the progress lines showed.
+  EXPECT_THAT(resumed.out, HasSubstr("ISE of the front's pick (equal weights) "));
+  EXPECT_THAT(resumed.out, HasSubstr("Pareto front of " + std::to_string(b["pareto_size"].get<int>()) +
+                                     " member(s), lowest ISE on it "));
+  EXPECT_THAT(resumed.err, HasSubstr("front's lowest ISE "));
   fs::remove_all(dir);
 }
 

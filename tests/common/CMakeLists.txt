@@ -1,2 +1,3 @@
 dptune_add_test(common_config_test SOURCES config_test.cpp LIBS dptune::common GTest::gmock)
 dptune_add_test(common_files_test SOURCES files_test.cpp LIBS dptune::common LABELS unit threads)
+dptune_add_test(common_logging_test SOURCES logging_test.cpp LIBS dptune::common)

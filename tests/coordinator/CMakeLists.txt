@@ -1,6 +1,8 @@
 # Label `threads`: in-process thread-pool tests, run under ThreadSanitizer (scripts/sanitize).
 dptune_add_test(coordinator_tuning_run_test SOURCES tuning_run_test.cpp
   LIBS dptune::coordinator GTest::gmock LABELS unit threads)
+target_compile_definitions(coordinator_tuning_run_test PRIVATE
+  DPTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dptune_add_test(coordinator_caching_evaluator_test SOURCES caching_evaluator_test.cpp
   LIBS dptune::coordinator)
 dptune_add_test(coordinator_scoring_test SOURCES scoring_test.cpp LIBS dptune::coordinator)

@@ -178,7 +178,7 @@ void ExpectResumeEqualsOneRun(const RunSetup& setup, std::initializer_list<int> 
     EXPECT_EQ(first->iterations, k);
     EXPECT_EQ(first->stop_detail, "interrupted");
     const auto partial = nlohmann::json::parse(Slurp(parts + "/best.json"));
-    EXPECT_EQ(partial["state"], "running");
+    EXPECT_EQ(partial["state"], "interrupted");
     EXPECT_EQ(partial["iterations"], k);
     EXPECT_TRUE(fs::exists(parts + "/pareto.csv")) << "partial results include the front so far";
     const std::string checkpoint = Slurp(parts + "/checkpoint.pb");

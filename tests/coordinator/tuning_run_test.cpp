@@ -12,6 +12,7 @@
 #include "coordinator/local_evaluator.hpp"
 #include "coordinator/tuning_run.hpp"
 #include "tests/coordinator/stop_after.hpp"
+#include "worker/sim/gains.hpp"
 
 namespace dptune {
 namespace {
@@ -95,6 +96,10 @@ TEST(TuningRunTest, PaperTuningStopsByStallAndBeatsTheBaseline) {
   EXPECT_EQ(best["stop_reason"], "stall");
   EXPECT_EQ(best["cost"].get<double>(), r.best_cost);
   EXPECT_EQ(best["gains"]["kq1"].get<double>(), r.best_position[0]);
+  // It ends on the upper bounds (10, 10, 10), and best.json says so (issue 13, item 7).
+  EXPECT_EQ(best["at_bounds"],
+            nlohmann::json::parse(R"({"kq1": "upper", "kq2": "upper", "kq3": "upper"})"));
+  EXPECT_EQ(r.at_bounds.size(), 3u);
   // The paper's reproduction is pinned bit for bit: every candidate the swarm asked, and its cost.
   // The digest was taken when bound handling, topologies and islands were added (issue 15), whose
   // unset defaults are the paper's rule; it must not change unless the paper's rule does.
@@ -167,7 +172,7 @@ TEST(TuningRunTest, StopAndResumeFromCheckpointEqualsOneRun) {
   const TuningResult first = RunPaper(setup, 2, parts, &stopper, false, &stop);
   EXPECT_EQ(first.iterations, 13);
   EXPECT_EQ(first.stop_detail, "interrupted");
-  EXPECT_EQ(ReadJson(parts + "/best.json")["state"], "running");
+  EXPECT_EQ(ReadJson(parts + "/best.json")["state"], "interrupted");
   stop = false;
   const TuningResult second = RunPaper(setup, 2, parts, nullptr, /*resume=*/true, &stop);
   EXPECT_EQ(second.iterations, 40);
@@ -352,5 +357,61 @@ TEST(TuningRunTest, EmptySearchSpaceIsRefused) {
   EXPECT_THAT(setup.status().message(), ::testing::HasSubstr("x.textproto: search: no free gains"));
 }
 
+// Gains on a bound of the box (issue 13, item 7): within 1e-9 of the box's width, by side, in
+// search order; best.json lists them.
+TEST(TuningRunTest, GainsOnTheBoundsAreNamed) {
+  const RunSetup setup = PaperSetup(1);
+  ASSERT_EQ(setup.names, (std::vector<std::string>{"kq1", "kq2", "kq3"}));
+  const double lo = setup.bounds.lower[0], hi = setup.bounds.upper[0];
+  const double width = hi - lo;
+  const auto at = GainsAtBounds(setup, {hi, lo + 0.5e-9 * width, lo + 2e-9 * width});
+  ASSERT_EQ(at.size(), 2u);
+  EXPECT_EQ(at[0].name, "kq1");
+  EXPECT_STREQ(at[0].side, "upper");
+  EXPECT_EQ(at[1].name, "kq2");
+  EXPECT_STREQ(at[1].side, "lower");
+  EXPECT_TRUE(GainsAtBounds(setup, {(lo + hi) / 2, (lo + hi) / 2, (lo + hi) / 2}).empty());
+  EXPECT_EQ(AtBoundsAdvice({}), "");
+  EXPECT_THAT(AtBoundsAdvice(at), ::testing::HasSubstr(
+                                      "2 gain(s) ended on a bound of the search box: kq1 (upper), "
+                                      "kq2 (lower). The box, not the physics, chose them"));
+}
+
+// Every shipped config can be tuned (`dptune run -c` it), except paper-original, which is for
+// `simulate` and says so (issue 13, item 13).
+TEST(TuningRunTest, ShippedConfigsAreRunnableOrSaySimulate) {
+  int configs = 0;
+  for (const auto& entry : fs::directory_iterator(std::string(DPTUNE_SOURCE_DIR) + "/configs")) {
+    if (entry.path().extension() != ".textproto") continue;
+    ++configs;
+    auto setup = LoadRunSetup(entry.path().string(), std::nullopt);
+    if (entry.path().stem() == "paper-original") {
+      ASSERT_FALSE(setup.ok());
+      EXPECT_EQ(setup.status().code(), StatusCode::kInvalidArgument);
+      EXPECT_THAT(setup.status().message(),
+                  ::testing::HasSubstr("or run the config's own gains with `dptune simulate -c"));
+      continue;
+    }
+    ASSERT_TRUE(setup.ok()) << entry.path() << ": " << setup.status().message();
+  }
+  EXPECT_GE(configs, 6);
+}
+
+// A search over K_q with the original controller (which has none) is refused (issue 13, item 14:
+// tuned gains that have no effect); the gain rule itself is GainAffects.
+TEST(TuningRunTest, SearchingGainsTheControllerIgnoresIsRefused) {
+  pb::RunConfig config = PaperConfig();
+  config.mutable_controller()->set_kind(pb::ORIGINAL);
+  auto setup = MakeRunSetup(config, "orig.textproto", std::nullopt);
+  ASSERT_FALSE(setup.ok());
+  EXPECT_EQ(setup.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(setup.status().message(),
+              ::testing::HasSubstr("search[0] (kq1): the original controller has no K_q"));
+  EXPECT_FALSE(sim::GainAffects(sim::ControllerKind::kOriginal, "kq2"));
+  EXPECT_TRUE(sim::GainAffects(sim::ControllerKind::kOriginal, "kp2"));
+  EXPECT_TRUE(sim::GainAffects(sim::ControllerKind::kModified, "kq2"));
+}
+
 }  // namespace
 }  // namespace dptune
+

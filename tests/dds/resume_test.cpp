@@ -5,8 +5,8 @@
 //    after the new one runs (those results carry the old session and are refused);
 //  - a checkpoint of another config, of another run id, corrupt or truncated: exit 2 with a clear
 //    message, before anything goes on DDS, and the results directory is left as it was;
-//  - SIGINT with workers: final checkpoint, best.json "running"/"interrupted", report.html, exit 0;
-//  - SIGTERM while no worker is left: the same files from the last checkpoint, exit 1;
+//  - SIGINT with workers: final checkpoint, best.json state "interrupted", report.html, exit 130;
+//  - SIGTERM while no worker is left: the same files from the last checkpoint, exit 143;
 //  - kill -9 of a multi-objective (MOPSO) run: --resume gives its pareto.csv byte for byte.
 #include <map>
 
@@ -246,10 +246,10 @@ TEST_F(ResumeTest, SigintWritesCheckpointPartialBestAndReportThenResumes) {
       "first");
   ASSERT_TRUE(WaitForIterations(out, 30, coordinator)) << coordinator.Err();
   coordinator.Signal(SIGINT);
-  ASSERT_EQ(coordinator.Wait(30s), 0) << coordinator.Err();
+  ASSERT_EQ(coordinator.Wait(30s), 128 + SIGINT) << coordinator.Err();
   const auto partial = ReadJson(out + "/best.json");
   ASSERT_FALSE(partial.is_discarded());
-  EXPECT_EQ(partial["state"], "running");
+  EXPECT_EQ(partial["state"], "interrupted");
   EXPECT_EQ(partial["stop_reason"], "running");
   EXPECT_EQ(partial["stop_detail"], "interrupted");
   const int stopped_at = partial["iterations"].get<int>();
@@ -279,13 +279,13 @@ TEST_F(ResumeTest, SigtermWhileNoWorkerIsLeftKeepsTheLastCheckpointAndWritesPart
   EXPECT_EQ(only.Kill9(), 128 + SIGKILL);
   std::this_thread::sleep_for(1500ms);  // the lease (1 s) runs out: no live worker
   coordinator.Signal(SIGTERM);
-  EXPECT_EQ(coordinator.Wait(30s), 1) << coordinator.Err();
+  EXPECT_EQ(coordinator.Wait(30s), 128 + SIGTERM) << coordinator.Err();
   EXPECT_NE(coordinator.Err().find("interrupted while no worker was available"),
             std::string::npos)
       << coordinator.Err();
   const auto partial = ReadJson(out + "/best.json");
   ASSERT_FALSE(partial.is_discarded());
-  EXPECT_EQ(partial["state"], "running");
+  EXPECT_EQ(partial["state"], "interrupted");
   EXPECT_EQ(partial["stop_detail"], "interrupted");
   const int stopped_at = partial["iterations"].get<int>();
   EXPECT_GE(stopped_at, 20);

@@ -106,6 +106,7 @@ TEST(TerminalProgressTest, PlainLinesWhenNotATerminal) {
   o.terminal = false;
   o.workers_label = "workers";
   o.workers_alive = [] { return 7; };
+  o.min_plain_interval_s = 0.0;
   TerminalProgress p(o);
   for (int i = 1; i <= 3; ++i) p.OnIteration(Report(i, 1.0 * i));
   p.OnIteration(Report(3, 3.0, true));
@@ -115,6 +116,24 @@ TEST(TerminalProgressTest, PlainLinesWhenNotATerminal) {
   EXPECT_THAT(out, Not(HasSubstr("\x1b")));
   EXPECT_THAT(out, HasSubstr("iter    2/100  best 1003.2849"));
   EXPECT_THAT(out, HasSubstr("workers 7"));
+  EXPECT_THAT(out, HasSubstr("ETA \u2264 1 min 38 s")) << "98 iterations at 1 s";
+}
+
+// A log file of a long run gets the first line, then one every min_plain_interval_s (issue 13,
+// item 3): 100 iterations over 99 s at 10 s give the first and nine more.
+TEST(TerminalProgressTest, PlainLinesArePeriodic) {
+  Capture c;
+  TerminalProgressOptions o;
+  o.out = c.file();
+  o.terminal = false;
+  o.min_plain_interval_s = 10.0;
+  TerminalProgress p(o);
+  for (int i = 1; i <= 100; ++i) p.OnIteration(Report(i, 1.0 * i - 1.0));
+  const std::string out = c.Text();
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 10) << out;
+  EXPECT_THAT(out, HasSubstr("iter    1/100"));
+  EXPECT_THAT(out, HasSubstr("iter   11/100"));
+  EXPECT_THAT(out, Not(HasSubstr("iter    2/100")));
 }
 
 TEST(TerminalProgressTest, QuietPrintsNothing) {

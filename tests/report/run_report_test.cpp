@@ -2,6 +2,7 @@
 // document is well-formed and self-contained, missing files are reported in place.
 #include "coordinator/report/run_report.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -31,7 +32,12 @@ class RunReportTest : public ::testing::Test {
     const CliResult r = RunDptune("run --in-process --threads 2 -q -o " + *dir_);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_EQ(r.out, "") << "--quiet prints nothing";
-    EXPECT_EQ(r.err, "") << "--quiet prints nothing but errors";
+    // --quiet prints nothing but warnings and errors: here the one warning that the paper's
+    // gains end on the upper bounds of the box.
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_THAT(r.err, HasSubstr("[warning] run"));
+    EXPECT_THAT(r.err, HasSubstr("3 gain(s) ended on a bound of the search box: kq1 (upper), kq2 "
+                                 "(upper), kq3 (upper)"));
   }
   static void TearDownTestSuite() {
     fs::remove_all(*dir_);
@@ -44,6 +50,29 @@ std::string* RunReportTest::dir_ = nullptr;
 TEST_F(RunReportTest, RunWritesTheReport) {
   ASSERT_TRUE(fs::exists(*dir_ + "/report.html"));
   EXPECT_GT(fs::file_size(*dir_ + "/report.html"), 10'000u);
+}
+
+// Gains on the bounds of the box are said up front (issue 13, item 7), and only then.
+TEST_F(RunReportTest, GainsOnTheBoundsAreWarnedOf) {
+  const ParsedReport r = ReadReport(*dir_ + "/report.html");
+  ASSERT_TRUE(r.xml.root) << r.xml.error;
+  const XmlNode* warning = r.xml.root->FindId("at-bounds");
+  ASSERT_NE(warning, nullptr);
+  EXPECT_THAT(warning->InnerText(), HasSubstr("kq1 (upper), kq2 (upper), kq3 (upper)"));
+  EXPECT_THAT(warning->InnerText(), HasSubstr("widen"));
+
+  const std::string dir = FreshDir("report-no-bounds");
+  for (const char* f : {"best.json", "history.csv", "config.textproto", "evaluations.csv"}) {
+    fs::copy_file(*dir_ + "/" + f, dir + "/" + f);
+  }
+  json best = ReadJsonFile(dir + "/best.json");
+  best["at_bounds"] = json::object();
+  std::ofstream(dir + "/best.json") << best.dump(2);
+  ASSERT_EQ(RunDptune("report " + dir).exit_code, 0);
+  const ParsedReport inside = ReadReport(dir + "/report.html");
+  ASSERT_TRUE(inside.xml.root) << inside.xml.error;
+  EXPECT_EQ(inside.xml.root->FindId("at-bounds"), nullptr);
+  fs::remove_all(dir);
 }
 
 TEST_F(RunReportTest, IsWellFormedXhtml) {
@@ -144,13 +173,13 @@ TEST_F(RunReportTest, TablesShowTheJsonValues) {
 }
 
 TEST_F(RunReportTest, MissingFilesAreReportedInPlace) {
-  // An interrupted run: no metrics.json, no trajectories, best.json still "running".
+  // An interrupted run: no metrics.json, no trajectories, best.json "interrupted".
   const std::string dir = FreshDir("report-interrupted");
   for (const char* f : {"best.json", "history.csv", "config.textproto", "evaluations.csv"}) {
     fs::copy_file(*dir_ + "/" + f, dir + "/" + f);
   }
   json best = ReadJsonFile(dir + "/best.json");
-  best["state"] = "running";
+  best["state"] = "interrupted";
   std::ofstream(dir + "/best.json") << best.dump(2);
   const CliResult rep = RunDptune("report " + dir);
   ASSERT_EQ(rep.exit_code, 0) << rep.err;

@@ -10,6 +10,10 @@ bool IsGainName(std::string_view name) {
   return std::find(kGainNames.begin(), kGainNames.end(), name) != kGainNames.end();
 }
 
+bool GainAffects(ControllerKind kind, std::string_view name) {
+  return !(kind == ControllerKind::kOriginal && name.substr(0, 2) == "kq");
+}
+
 double* GainSlot(ControllerGains& gains, std::string_view name) {
   if (name.size() < 2) return nullptr;
   const char axis = name.back();

@@ -19,6 +19,10 @@ bool IsGainName(std::string_view name);
 double* GainSlot(ControllerGains& gains, std::string_view name);
 std::optional<double> GetGain(const ControllerGains& gains, std::string_view name);
 
+/// Whether the gain enters the control law of `kind`: the original controller has no K_q
+/// (kq1..kq3 change nothing there).
+bool GainAffects(ControllerKind kind, std::string_view name);
+
 /// Sets names[i] = values[i]. Precondition: names are known and sizes match (validated at the edge).
 void SetGains(ControllerGains& gains, std::span<const std::string> names,
               std::span<const double> values);
