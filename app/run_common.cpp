@@ -121,7 +121,7 @@ void PrintRunSummary(const TuningResult& r, const std::string& output_dir) {
                                     : r.stop_detail.c_str(),
               r.iterations, static_cast<long long>(r.evaluations),
               static_cast<long long>(r.cache_hits), r.elapsed_s);
-  std::printf("%s %.10g with", r.cost_label.c_str(), r.best_cost);
+  std::printf("%s %.10g with", r.CostLabel().c_str(), r.best_cost);
   for (size_t i = 0; i < r.names.size() && i < r.best_position.size(); ++i) {
     std::printf(" %s=%.10g", r.names[i].c_str(), r.best_position[i]);
   }
@@ -129,7 +129,7 @@ void PrintRunSummary(const TuningResult& r, const std::string& output_dir) {
     // The pick is one member of the front; the progress line showed the front's lowest value.
     std::printf("\nPareto front of %d member(s), lowest %s on it %.10g (pareto.csv; pick another "
                 "with dptune best --dir %s --weights ...)",
-                r.front_size, r.cost_label.substr(0, r.cost_label.find(' ')).c_str(),
+                r.front_size, r.objective.c_str(),
                 r.front_lowest_first, output_dir.c_str());
   }
   std::printf("\nresults in %s\n", output_dir.c_str());

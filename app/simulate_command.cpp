@@ -2,6 +2,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <google/protobuf/text_format.h>
 
@@ -27,16 +28,12 @@ struct SimulateOptions {
 };
 
 // "--gains kq1=5" for a controller without K_q changes nothing: say so (issue 13, item 14).
-// `assignments` is already checked (ApplyGainAssignments).
-void WarnOfIneffectiveGains(const std::string& flag, const std::string& assignments,
+// `names`: the gains ApplyGainAssignments set.
+void WarnOfIneffectiveGains(const std::string& flag, const std::vector<std::string>& names,
                             sim::ControllerKind kind) {
   std::string which;
-  for (size_t start = 0; start < assignments.size();) {
-    size_t end = assignments.find(',', start);
-    if (end == std::string::npos) end = assignments.size();
-    const std::string name = assignments.substr(start, assignments.find('=', start) - start);
+  for (const std::string& name : names) {
     if (!sim::GainAffects(kind, name)) which += (which.empty() ? "" : ", ") + name;
-    start = end + 1;
   }
   if (!which.empty()) {
     spdlog::warn("{} {}: the {} controller has no K_q, so these gains change nothing", flag,
@@ -58,8 +55,11 @@ int RunSimulate(const SimulateOptions& o) {
   if (o.controller == "original") spec->controller.kind = sim::ControllerKind::kOriginal;
   if (o.controller == "modified") spec->controller.kind = sim::ControllerKind::kModified;
   if (!o.gains.empty()) {
-    if (Status s = ApplyGainAssignments(o.gains, spec->controller.gains); !s.ok()) return Fail(s);
-    WarnOfIneffectiveGains("--gains", o.gains, spec->controller.kind);
+    std::vector<std::string> names;
+    if (Status s = ApplyGainAssignments(o.gains, spec->controller.gains, &names); !s.ok()) {
+      return Fail(s);
+    }
+    WarnOfIneffectiveGains("--gains", names, spec->controller.kind);
   }
   if (Status s = ValidateGains(spec->controller, "--gains"); !s.ok()) return Fail(s);
   // The second episode: the first one's spec with the --compare changes applied.
@@ -73,11 +73,12 @@ int RunSimulate(const SimulateOptions& o) {
       compare_spec->controller.kind = sim::ControllerKind::kModified;
     }
     if (!o.compare_gains.empty()) {
-      if (Status s = ApplyGainAssignments(o.compare_gains, compare_spec->controller.gains);
+      std::vector<std::string> names;
+      if (Status s = ApplyGainAssignments(o.compare_gains, compare_spec->controller.gains, &names);
           !s.ok()) {
         return Fail(s.WithContext("--compare"));
       }
-      WarnOfIneffectiveGains("--compare", o.compare_gains, compare_spec->controller.kind);
+      WarnOfIneffectiveGains("--compare", names, compare_spec->controller.kind);
     }
     if (Status s = ValidateGains(compare_spec->controller, "--compare"); !s.ok()) return Fail(s);
   }

@@ -620,7 +620,8 @@ Expected<std::vector<SearchParameter>> ToSearchSpace(const pb::RunConfig& config
   return space;
 }
 
-Status ApplyGainAssignments(std::string_view text, sim::ControllerGains& gains) {
+Status ApplyGainAssignments(std::string_view text, sim::ControllerGains& gains,
+                            std::vector<std::string>* names) {
   std::string item;
   std::istringstream in{std::string(text)};
   std::set<std::string> seen;
@@ -650,6 +651,7 @@ Status ApplyGainAssignments(std::string_view text, sim::ControllerGains& gains) 
                              "\": not a finite decimal number");
     }
     *slot = v;
+    if (names != nullptr) names->push_back(name);
   }
   return Status::Ok();
 }

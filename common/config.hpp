@@ -64,7 +64,9 @@ Expected<std::vector<SearchParameter>> ToSearchSpace(const pb::RunConfig& config
 Status ValidateGains(const sim::ControllerParams& controller, const std::string& source);
 
 /// Parses "kq1=10,kq2=10,kq3=4.125" and applies it to `gains`.
-Status ApplyGainAssignments(std::string_view text, sim::ControllerGains& gains);
+/// `names`, when given, receives the gains set, in order.
+Status ApplyGainAssignments(std::string_view text, sim::ControllerGains& gains,
+                            std::vector<std::string>* names = nullptr);
 
 /// A stable 64-bit hash (FNV-1a) of the serialised config: workers and tasks name a spec by it.
 uint64_t ConfigHash(const pb::RunConfig& config);

@@ -638,7 +638,7 @@ IterationReport FinalReport(const TuningResult& result, const RunSetup& setup, i
   report.iteration = result.iterations;
   report.max_iterations = max_iterations;
   report.best_cost = result.best_cost;
-  report.cost_label = result.cost_label;
+  report.cost_label = result.CostLabel();
   report.best_position = result.best_position;
   report.names = &setup.names;
   report.evaluations = result.evaluations;
@@ -778,7 +778,7 @@ Expected<TuningResult> RunParetoTuning(const RunSetup& setup, Evaluator& inner,
     result.best_cost = std::numeric_limits<double>::infinity();
   }
   result.at_bounds = GainsAtBounds(setup, result.best_position);
-  result.cost_label = ObjectiveLabel(setup.objectives[0]) + " of the front's pick (equal weights)";
+  result.objective = ObjectiveLabel(setup.objectives[0]);
   result.front_size = static_cast<int>(front.size());
   result.front_lowest_first = std::numeric_limits<double>::infinity();
   for (const pso::ParetoPoint& p : front) {
@@ -916,7 +916,7 @@ Expected<TuningResult> RunTuning(const RunSetup& setup, Evaluator& inner,
   result.best_cost = swarm->best_cost();
   result.best_position = swarm->best_position();
   result.at_bounds = GainsAtBounds(setup, result.best_position);
-  result.cost_label = "best " + ObjectiveLabel(setup.objectives[0]);
+  result.objective = ObjectiveLabel(setup.objectives[0]);
   result.iterations = swarm->iteration();
   result.evaluations = evaluations;
   result.cache_hits = cache_hits();

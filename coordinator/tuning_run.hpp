@@ -60,11 +60,16 @@ struct TuningResult {
   double elapsed_s = 0.0;
   std::string evaluator;
   std::vector<GainAtBound> at_bounds;  ///< best_position's gains on a search bound
-  /// What best_cost is: "best ISE" (the objective), or for a multi-objective run "ISE of the
-  /// front's pick (equal weights)".
-  std::string cost_label = "best ISE";
+  std::string objective = "ISE";    ///< the (first) objective, as the config spells it
   int front_size = 0;               ///< multi-objective: members of the Pareto front
   double front_lowest_first = 0.0;  ///< multi-objective: the front's lowest first objective
+
+  /// What best_cost is (issue 13, item 11): "best ISE", or for a multi-objective run "ISE of the
+  /// front's pick (equal weights)".
+  std::string CostLabel() const {
+    return front_size > 0 ? objective + " of the front's pick (equal weights)"
+                          : "best " + objective;
+  }
 };
 
 class RunObserver {

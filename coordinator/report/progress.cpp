@@ -95,8 +95,8 @@ std::string TerminalProgress::StatusLine(const IterationReport& r) {
   std::snprintf(buf, sizeof buf,
                 "iter %d/%d \u2502 %s %.8g \u2502 %.0f evals/s \u2502 %s %d \u2502 %s \u2502 "
                 "ETA %s",
-                r.iteration, r.max_iterations, r.cost_label.c_str(), r.best_cost, rate, options_.workers_label.c_str(),
-                WorkersAlive(), FormatDuration(r.elapsed_s).c_str(),
+                r.iteration, r.max_iterations, r.cost_label.c_str(), r.best_cost, rate,
+                options_.workers_label.c_str(), WorkersAlive(), FormatDuration(r.elapsed_s).c_str(),
                 eta_text.c_str());
   return buf;
 }

@@ -250,14 +250,19 @@ TEST(CommandLineTest, VersionNamesTheCommitAndTheLibraries) {
   for (const char* part : {"dptune ", " (git ", "Cyclone DDS ", "protobuf ", "Eigen "}) {
     EXPECT_THAT(r.out, HasSubstr(part)) << r.out;
   }
+  // A build from a git checkout names its commit (scripts/bootstrap installs git); one from a
+  // tarball says "unknown".
+  if (!fs::exists(std::string(DPTUNE_SOURCE_DIR) + "/.git")) {
+    EXPECT_THAT(r.out, HasSubstr("(git unknown)"));
+    return;
+  }
   const std::string dir = FreshDir("version");
   const std::string command = std::string("git -C ") + DPTUNE_SOURCE_DIR +
-                              " rev-parse --short=12 HEAD > " + dir + "/head 2>/dev/null";
-  if (std::system(command.c_str()) == 0) {
-    std::string head;
-    std::getline(std::ifstream(dir + "/head"), head);
-    EXPECT_THAT(r.out, HasSubstr("(git " + head)) << "built from another commit than this checkout";
-  }
+                              " rev-parse --short=12 HEAD > " + dir + "/head";
+  ASSERT_EQ(std::system(command.c_str()), 0) << "a git checkout, but git does not run";
+  std::string head;
+  std::getline(std::ifstream(dir + "/head"), head);
+  EXPECT_THAT(r.out, HasSubstr("(git " + head)) << "built from another commit than this checkout";
   fs::remove_all(dir);
 }
 
