@@ -172,7 +172,7 @@ int RunBest(const BestCommandOptions& o) {
     return Fail(InvalidArgument("--weights picks from a finished multi-objective run's pareto.csv: "
                                 "use it with --dir DIR"));
   }
-  auto participant = CreateCommandParticipant(o.domain, false, "", o.security);
+  auto participant = CreateQueryParticipant(o.domain, o.security);
   if (!participant.ok()) return Fail(participant.status());
   auto snapshot = ReadDomain(*participant, o.timeout_s, o.run_id, false);
   if (!snapshot.ok()) return Fail(snapshot.status());

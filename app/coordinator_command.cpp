@@ -94,12 +94,6 @@ class DdsStatsFile final : public RunObserver {
 
 }  // namespace
 
-void AddDomainOption(CLI::App& cmd, int& domain) {
-  cmd.add_option("--domain", domain, "DDS domain id (CYCLONEDDS_URI is honoured)")
-      ->check(CLI::Range(0, 232))
-      ->capture_default_str();
-}
-
 void AddSecurityOptions(CLI::App& cmd, SecurityOptions& o, const std::string& default_identity) {
   o.identity = default_identity;
   CLI::Option* dir =
@@ -146,6 +140,15 @@ Expected<dds::Participant> CreateCommandParticipant(int domain, bool coordinator
                        participant.status().message() + hint);
   }
   return participant;
+}
+
+Expected<dds::Participant> CreateQueryParticipant(int domain, const SecurityOptions& security) {
+  if (!dds::ConfigFromEnvironment().empty()) return CreateCommandParticipant(domain, false, "", security);
+  auto participant = CreateCommandParticipant(domain, false, dds::HostQueryConfigXml(), security);
+  if (participant.ok()) return participant;
+  spdlog::debug("the default interface and loopback: {}; trying loopback alone",
+                participant.status().message());
+  return CreateCommandParticipant(domain, false, dds::LoopbackConfigXml(), security);
 }
 
 int RunCoordinator(const CoordinatorParams& params) {
@@ -212,6 +215,15 @@ int RunCoordinator(const CoordinatorParams& params) {
   spdlog::info("run {}: coordinator on DDS domain {} ({}, {} gains, swarm {}), results in {}",
                options->run_id, o.domain, setup->source, setup->names.size(),
                SwarmLabel(*setup), options->output_dir);
+  if (params.private_run) {
+    spdlog::info("run {}: private (--private): dptune status and best do not see it",
+                 options->run_id);
+  } else {
+    spdlog::info("run {}: watch it from another shell with `dptune status` or `dptune best "
+                 "--run-id {}`{}",
+                 options->run_id, options->run_id,
+                 o.domain != 0 ? " --domain " + std::to_string(o.domain) : std::string());
+  }
   auto result = RunTuning(*setup, dds_evaluator, *options, &observers);
   progress.Finish();
 

@@ -18,9 +18,6 @@
 
 namespace dptune::app {
 
-/// --domain D (0..232).
-void AddDomainOption(CLI::App& cmd, int& domain);
-
 /// --security DIR / --identity NAME: DDS Security with the identity NAME of a scripts/make-pki
 /// directory. dir empty: no security.
 struct SecurityOptions {
@@ -51,6 +48,12 @@ Expected<dds::Participant> CreateCommandParticipant(int domain, bool coordinator
                                                     const std::string& explicit_config = "",
                                                     const SecurityOptions& security = {});
 
+/// The participant of `status` and `best`: CYCLONEDDS_URI when set; otherwise
+/// dds::HostQueryConfigXml (the default interface and loopback, so that a `dptune run` of this
+/// host is seen as well as a coordinator on the network), and loopback alone when that cannot be
+/// created (a host whose only interface is lo).
+Expected<dds::Participant> CreateQueryParticipant(int domain, const SecurityOptions& security);
+
 struct CoordinatorParams {
   RunCommandOptions run;
   int min_workers = 1;
@@ -63,6 +66,9 @@ struct CoordinatorParams {
   /// it (scheduling::CheckRunIdFree). 0: no look (`dptune run`: its private discovery tag holds
   /// no other coordinator).
   std::chrono::milliseconds run_id_check{300};
+  /// `dptune run --private`: its own discovery tag, so `status` and `best` cannot see it (the
+  /// start says so instead of how to watch it).
+  bool private_run = false;
   /// Stops waiting for workers (defaults to the stop signal flag).
   const std::atomic<bool>* give_up = nullptr;
 };

@@ -1,6 +1,8 @@
-// `dptune run` without --in-process: a coordinator in this process and N `dptune worker` child
-// processes on a loopback-only Cyclone configuration with a Discovery/Tag of its own, so that
-// concurrent `dptune run`s on one host never see each other.
+// `dptune run` without --in-process: a coordinator in this process and N `dptune worker --run-id`
+// child processes on a loopback-only Cyclone configuration. `dptune status` and `best` of this
+// host see it (their default configuration includes loopback); concurrent runs stay apart by run
+// id (each run's workers serve only their run; a second coordinator of a live run id is refused).
+// --private adds a Discovery/Tag of its own, so that nothing else on the host sees the run.
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -21,6 +23,7 @@
 #include "common/dds/config.hpp"
 #include "common/logging.hpp"
 #include "coordinator/run_setup.hpp"
+#include "coordinator/tuning_run.hpp"
 
 namespace dptune::app {
 namespace {
@@ -35,7 +38,8 @@ std::string UniqueTag() {
 }
 
 // Starts `dptune worker` with CYCLONEDDS_URI = config; -1 on failure.
-pid_t SpawnWorker(const std::string& config, int domain, const std::string& name) {
+pid_t SpawnWorker(const std::string& config, int domain, const std::string& name,
+                  const std::string& run_id) {
   // One thread per process; the coordinator sizes the batches it sends (docs/dds.md).
   // The workers log warnings, or what the coordinator logs when that is more (--log-level debug).
   const std::string level = spdlog::get_level() < spdlog::level::warn
@@ -43,7 +47,7 @@ pid_t SpawnWorker(const std::string& config, int domain, const std::string& name
                                 : "warn";
   const std::vector<std::string> args = {"dptune", "--log-level", level, "worker", "--threads",
                                          "1",      "--name",      name,   "--domain",
-                                         std::to_string(domain)};
+                                         std::to_string(domain), "--run-id", run_id};
   std::vector<char*> argv;
   for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
@@ -106,12 +110,24 @@ void AddRunSecurityOptions(CLI::App& run_cmd) {
 
 const SecurityOptions& RunSecurity() { return MutableRunSecurity(); }
 
-int RunWithLocalWorkers(const RunCommandOptions& o) {
+int RunWithLocalWorkers(const RunCommandOptions& options) {
   // Bad input is reported before any process starts.
-  auto setup = LoadRunSetup(ConfigPathOf(o), o.seed);
+  auto setup = LoadRunSetup(ConfigPathOf(options), options.seed);
   if (!setup.ok()) return Fail(setup.status());
+  // The workers serve only this run: its id is settled before they start (RunCoordinator takes it
+  // as if given with --run-id).
+  RunCommandOptions o = options;
+  if (auto tuning = MakeTuningRunOptions(o); !tuning.ok()) {
+    return Fail(tuning.status());
+  } else if (tuning->resume && o.run_id.empty()) {
+    auto checkpoint = LoadCheckpoint(tuning->output_dir, *setup);
+    if (!checkpoint.ok()) return Fail(checkpoint.status());
+    o.run_id = checkpoint->run_id().empty() ? NewRunId() : checkpoint->run_id();
+  } else if (!tuning->resume) {
+    o.run_id = tuning->run_id;
+  }
   const int workers = o.workers > 0 ? o.workers : DefaultThreads();
-  const std::string tag = UniqueTag();
+  const std::string tag = o.private_run ? UniqueTag() : std::string();
   const std::string worker_config = dds::LoopbackConfigXml(tag);
   const std::string coordinator_config = dds::LoopbackConfigXml(tag, true);
   // --security: the coordinator has --identity (default coordinator), worker process K has
@@ -137,7 +153,7 @@ int RunWithLocalWorkers(const RunCommandOptions& o) {
   std::vector<pid_t> children;
   for (int i = 0; i < workers; ++i) {
     const std::string name = "local-" + std::to_string(::getpid()) + "-" + std::to_string(i);
-    const pid_t pid = SpawnWorker(worker_configs[static_cast<size_t>(i)], o.domain, name);
+    const pid_t pid = SpawnWorker(worker_configs[static_cast<size_t>(i)], o.domain, name, o.run_id);
     if (pid < 0) {
       for (pid_t c : children) ::kill(c, SIGKILL);
       Reap(children, 0ms);
@@ -167,7 +183,10 @@ int RunWithLocalWorkers(const RunCommandOptions& o) {
   params.run = o;
   params.min_workers = workers;
   params.dds_config = coordinator_config;
-  params.run_id_check = std::chrono::milliseconds(0);
+  // A private run's tag holds no other coordinator; on the shared loopback a live run of the same
+  // id is refused (`run --run-id X` twice).
+  if (o.private_run) params.run_id_check = std::chrono::milliseconds(0);
+  params.private_run = o.private_run;
   params.security = security;
   params.give_up = &give_up;
   const int code = RunCoordinator(params);

@@ -71,6 +71,12 @@ void AddRunCommand(CLI::App& app, Action& run) {
                   "Local worker processes for the DDS run (default: number of cores)")
       ->check(CLI::Range(1, 256))
       ->excludes(in_process);
+  cmd->add_flag("--private", o->private_run,
+                "Keep the DDS run to itself: a discovery tag of its own, so that dptune status and "
+                "best do not see it (by default they do, on this host)")
+      ->excludes(in_process);
+  AddDomainOption(*cmd, o->domain);
+  cmd->get_option("--domain")->excludes(in_process);
   cmd->callback([&run, o] {
     run = [o] { return o->in_process ? RunInProcess(*o) : RunWithLocalWorkers(*o); };
   });

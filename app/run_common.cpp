@@ -58,6 +58,12 @@ void AddTuningOptions(CLI::App& cmd, RunCommandOptions& o) {
                "Write into an -o directory that already holds another run's results");
 }
 
+void AddDomainOption(CLI::App& cmd, int& domain) {
+  cmd.add_option("--domain", domain, "DDS domain id (CYCLONEDDS_URI is honoured)")
+      ->check(CLI::Range(0, 232))
+      ->capture_default_str();
+}
+
 std::string ConfigPathOf(const RunCommandOptions& o) {
   if (!o.config_path.empty() || o.resume_dir.empty()) return o.config_path;
   return (std::filesystem::path(o.resume_dir) / "config.textproto").string();

@@ -24,7 +24,11 @@ struct RunCommandOptions {
   int threads = 0;
   int workers = 0;
   int domain = 0;
+  bool private_run = false;  ///< `run --private`: a discovery tag of its own
 };
+
+/// --domain D (0..232).
+void AddDomainOption(CLI::App& cmd, int& domain);
 
 /// -c, --seed, -o, --run-id, --resume, --quiet (--domain: AddDomainOption).
 void AddTuningOptions(CLI::App& cmd, RunCommandOptions& o);

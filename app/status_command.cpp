@@ -34,7 +34,7 @@ struct StatusCommandOptions {
 };
 
 int RunStatusCommand(const StatusCommandOptions& o) {
-  auto participant = CreateCommandParticipant(o.domain, false, "", o.security);
+  auto participant = CreateQueryParticipant(o.domain, o.security);
   if (!participant.ok()) return Fail(participant.status());
   auto snapshot = ReadDomain(*participant, o.timeout_s, "", true);
   if (!snapshot.ok()) return Fail(snapshot.status());

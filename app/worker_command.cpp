@@ -65,6 +65,8 @@ void AddWorkerCommand(CLI::App& app, Action& run) {
                   "16 x max(--threads, 64)); the coordinator decides how many it sends")
       ->check(CLI::Range(1, 65536));
   cmd->add_option("--name", o->node.name, "Worker id (default: <hostname>-<pid>)");
+  cmd->add_option("--run-id", o->node.run_id,
+                  "Serve only this run (default: every run on the domain)");
   AddDomainOption(*cmd, o->domain);
   // Each worker process should get its own identity (worker-1, worker-2, ...): a shared one
   // works, but cannot be revoked or told apart per process.

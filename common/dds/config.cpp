@@ -182,6 +182,18 @@ std::string LoopbackConfigXml(const std::string& tag, bool zero_writer_linger) {
   return xml.ok() ? std::move(xml).value() : std::string();
 }
 
+std::string HostQueryConfigXml() {
+  const CycloneConfigOptions defaults;
+  return "<CycloneDDS><Domain Id=\"any\"><General><Interfaces>"
+         "<NetworkInterface autodetermine=\"true\"/>"
+         "<NetworkInterface name=\"lo\" multicast=\"true\"/>"
+         "</Interfaces></General><Discovery><ParticipantIndex>auto</ParticipantIndex>"
+         "<MaxAutoParticipantIndex>" +
+         std::to_string(defaults.max_auto_participant_index) +
+         "</MaxAutoParticipantIndex><Peers><Peer Address=\"127.0.0.1\"/></Peers></Discovery>"
+         "</Domain></CycloneDDS>";
+}
+
 std::string ConfigFromEnvironment() {
   const char* uri = std::getenv("CYCLONEDDS_URI");
   return uri != nullptr ? std::string(uri) : std::string();

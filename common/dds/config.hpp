@@ -69,6 +69,14 @@ Expected<std::string> BuildConfigXml(const CycloneConfigOptions& options);
 /// writer of a worker it has lost).
 std::string LoopbackConfigXml(const std::string& tag = "", bool zero_writer_linger = false);
 
+/// What `dptune status` and `dptune best` use when CYCLONEDDS_URI is unset: the interface Cyclone
+/// picks by default (as a coordinator or worker without CYCLONEDDS_URI uses it) and loopback
+/// (where `dptune run` keeps its coordinator and workers), unicast discovery of the loopback
+/// participants (127.0.0.1, participant indices 0..100). Multicast is enabled on lo: Linux
+/// loopback carries it although the interface lacks the MULTICAST flag, and without it Cyclone
+/// disables multicast on every interface.
+std::string HostQueryConfigXml();
+
 /// A configuration fragment holding only Domain/Security for `files` (validated first). It can
 /// follow other fragments in a comma-separated Cyclone config list (CYCLONEDDS_URI syntax):
 /// Cyclone merges the fragments, so `$CYCLONEDDS_URI,<this>` adds security to any deployment

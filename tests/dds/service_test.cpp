@@ -169,6 +169,50 @@ TEST_F(DdsServiceTest, RunCommandWithLocalWorkersMatchesInProcess) {
   EXPECT_TRUE(fs::exists(out + "/report.html"));
 }
 
+// Issue 13, item 1: `dptune run` can be watched from another shell of the host. Its coordinator
+// and workers are on loopback without a discovery tag of their own, and `status`/`best` without
+// CYCLONEDDS_URI include loopback (here: the untagged loopback config, as traffic stays on lo).
+// Two runs at once stay apart: each run's workers serve only their run. `--private` hides a run.
+TEST_F(DdsServiceTest, ARunIsWatchableFromAnotherShellAndAPrivateOneIsNot) {
+  const std::string config = SlowConfig(100000);
+  const std::string pid = std::to_string(::getpid());
+  const std::string open_id = "watch-" + pid, private_id = "hidden-" + pid;
+  const std::string out = Path("open"), hidden = Path("hidden");
+  Child& open = Start({"run", "-w", "1", "-c", config, "--run-id", open_id, "-o", out}, "open");
+  Child& closed = Start({"run", "-w", "1", "--private", "-c", config, "--run-id", private_id,
+                         "-o", hidden},
+                        "hidden");
+  ASSERT_TRUE(WaitForIterations(out, 2, open)) << open.Err();
+  ASSERT_TRUE(WaitForIterations(hidden, 2, closed)) << closed.Err();
+  ::setenv("CYCLONEDDS_URI", dds::LoopbackConfigXml().c_str(), 1);
+  const CliResult status = RunDptune("status --json --timeout 5");
+  const CliResult best = RunDptune("best --json --run-id " + open_id);
+  const CliResult best_hidden = RunDptune("best --timeout 1 --run-id " + private_id);
+  ::setenv("CYCLONEDDS_URI", dds::LoopbackConfigXml(tag_).c_str(), 1);
+  open.Signal(SIGINT);
+  closed.Signal(SIGINT);
+  EXPECT_EQ(open.Wait(kRunPatience), 130) << open.Err();
+  EXPECT_EQ(closed.Wait(kRunPatience), 130) << closed.Err();
+
+  ASSERT_EQ(status.exit_code, 0) << status.err;
+  const auto j = nlohmann::json::parse(status.out);
+  std::set<std::string> runs, workers;
+  for (const auto& r : j["runs"]) runs.insert(r["run_id"].get<std::string>());
+  for (const auto& w : j["workers"]) workers.insert(w["name"].get<std::string>());
+  EXPECT_EQ(runs.count(open_id), 1u) << status.out;
+  EXPECT_EQ(runs.count(private_id), 0u) << status.out;
+  EXPECT_EQ(workers.count("local-" + std::to_string(open.pid()) + "-0"), 1u) << status.out;
+  EXPECT_EQ(workers.count("local-" + std::to_string(closed.pid()) + "-0"), 0u) << status.out;
+  ASSERT_EQ(best.exit_code, 0) << best.err;
+  EXPECT_EQ(nlohmann::json::parse(best.out)["run_id"], open_id) << best.out;
+  EXPECT_NE(best_hidden.exit_code, 0) << best_hidden.out;
+  // The run says how to watch it; the private one says it cannot be watched.
+  EXPECT_NE(open.Err().find("dptune best --run-id " + open_id), std::string::npos) << open.Err();
+  EXPECT_NE(closed.Err().find("--private"), std::string::npos) << closed.Err();
+  EXPECT_EQ(WorkersInEvaluations(out),
+            std::set<std::string>{"local-" + std::to_string(open.pid()) + "-0"});
+}
+
 TEST_F(DdsServiceTest, KillNineOfAWorkerHoldingTasksLosesNothing) {
   // Under a sanitizer (the end-to-end subset) half as long: the kill still comes mid-run, at
   // iteration 15 of 40 (270 s under ASan on a 2-core machine at 30 of 80).

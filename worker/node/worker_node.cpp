@@ -22,6 +22,7 @@
 #include "common/dds/qos.hpp"
 #include "common/dds/waitset.hpp"
 #include "common/logging.hpp"
+#include "common/run_id.hpp"
 #include "worker/episode_pool.hpp"
 
 namespace dptune {
@@ -186,6 +187,9 @@ Status WorkerNodeOptions::Validate() const {
     if (Status s = dds::ValidatePartitionName(dds::WorkerPartition(name)); !s.ok()) {
       return InvalidArgument("--name '" + name + "': " + s.message());
     }
+  }
+  if (!run_id.empty()) {
+    if (Status s = CheckRunId(run_id); !s.ok()) return s;
   }
   if (status_period <= 0ms) return InvalidArgument("status period must be > 0");
   return Status::Ok();
@@ -396,6 +400,10 @@ struct WorkerNode::Impl {
       }
     }
     return spec;
+  }
+
+  bool Serves(const std::string& run_id) const {
+    return options.run_id.empty() || run_id == options.run_id;
   }
 
   void OnSpec(const messages::RunSpecMessage& s) {
@@ -655,6 +663,7 @@ struct WorkerNode::Impl {
     auto specs_taken = entities.spec_reader.Take(
         [&](Expected<messages::RunSpecMessage> s, const dds::SampleMeta& meta) {
           if (meta.instance_state != dds::InstanceState::kAlive) return;
+          if (s.ok() && !Serves(s->run_id)) return;
           if (!s.ok()) {
             ++specs_rejected;
             spdlog::warn("worker {}: dropped a malformed RunSpec: {}", options.name,
@@ -664,13 +673,15 @@ struct WorkerNode::Impl {
           OnSpec(*s);
         },
         [&](const messages::RunSpecMessage::Key& key, const dds::SampleMeta&) {
-          OnSpecGone(key.run_id);
+          if (Serves(key.run_id)) OnSpecGone(key.run_id);
         });
     if (!specs_taken.ok()) return specs_taken.status();
     if (entities.legacy_reader) {
       (void)entities.legacy_reader->Take(
           [&](Expected<messages::LegacyRunSpecMessage> s, const dds::SampleMeta& meta) {
-            if (s.ok() && meta.instance_state == dds::InstanceState::kAlive) OnLegacySpec(s->run_id);
+            if (s.ok() && meta.instance_state == dds::InstanceState::kAlive && Serves(s->run_id)) {
+              OnLegacySpec(s->run_id);
+            }
           },
           [](const messages::LegacyRunSpecMessage::Key&, const dds::SampleMeta&) {});
     }

@@ -37,6 +37,9 @@ struct WorkerNodeOptions {
   int slots = 0;
   /// Worker id and partition suffix; empty: "<hostname>-<pid>".
   std::string name;
+  /// Non-empty: serve only this run; the RunSpecs of other runs are ignored, so their coordinators
+  /// never see this worker ready (`dptune run`'s own workers, `dptune worker --run-id`).
+  std::string run_id;
   /// Empty: EvaluateCandidate.
   EpisodeFunction episode;
   /// WorkerStatus rewrite period (lease/2: a resumed SIGSTOPped worker becomes alive again).
