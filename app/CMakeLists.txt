@@ -24,3 +24,9 @@ target_link_libraries(dptune PRIVATE dptune::coordinator dptune::episode dptune:
   CLI11::CLI11 dptune_warnings)
 target_include_directories(dptune PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(dptune PRIVATE dptune::report)
+# The subcommands share heavy headers (CLI11, spdlog, nlohmann-json, the generated protobuf and
+# DDS types): compiled as two unity batches they build in about half the time, which matters most
+# for the sanitizer builds of CI (docs/ci.md). version.cpp stays apart: git_version.h changes with
+# every commit.
+set_target_properties(dptune PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 6)
+set_source_files_properties(version.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
