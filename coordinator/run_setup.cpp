@@ -4,6 +4,10 @@
 #include <initializer_list>
 #include <utility>
 
+#include <google/protobuf/util/message_differencer.h>
+
+#include "coordinator/scoring.hpp"
+
 namespace dptune {
 
 namespace {
@@ -169,6 +173,66 @@ Expected<RunSetup> MakeRunSetup(pb::RunConfig config, const std::string& source,
   setup.config = std::move(config);
   setup.source = source;
   return setup;
+}
+
+namespace {
+
+std::string Decimal(double v) {
+  std::string text;
+  AppendExactNumber(text, v);
+  return text;
+}
+
+// The optimizer without its stop criteria: what must be equal for a resume.
+pb::RunConfig WithoutStopCriteria(pb::RunConfig config) {
+  pb::Optimizer& o = *config.mutable_optimizer();
+  o.clear_max_iterations();
+  o.clear_max_stall_iterations();
+  o.clear_max_wall_time_s();
+  o.clear_target_cost();
+  return config;
+}
+
+}  // namespace
+
+Expected<std::vector<StopCriterionChange>> StopCriteriaChanges(const RunSetup& before,
+                                                               const RunSetup& after) {
+  const pb::RunConfig a = WithoutStopCriteria(before.config);
+  const pb::RunConfig b = WithoutStopCriteria(after.config);
+  google::protobuf::util::MessageDifferencer differ;
+  std::string report;
+  differ.ReportDifferencesToString(&report);
+  if (!differ.Compare(a, b)) {
+    const std::string first = report.substr(0, report.find('\n'));
+    return InvalidArgument(after.source + " differs from the run's own config in more than its "
+                           "stop criteria (" + first + "); only optimizer.max_iterations, "
+                           "max_stall_iterations, max_wall_time_s and target_cost may change "
+                           "on resume");
+  }
+  std::vector<StopCriterionChange> changes;
+  auto note = [&](const char* field, const std::string& from, const std::string& to) {
+    if (from != to) changes.push_back({0, std::string("optimizer.") + field, from, to});
+  };
+  auto target = [](const std::optional<double>& t) { return t ? Decimal(*t) : std::string("none"); };
+  if (before.multi_objective()) {
+    if (before.mopso.max_iterations != after.mopso.max_iterations) {
+      return InvalidArgument(
+          after.source + ": optimizer.max_iterations = " +
+          std::to_string(after.mopso.max_iterations) + ", the run's own is " +
+          std::to_string(before.mopso.max_iterations) +
+          ": a multi-objective run's mutation decays over max_iterations, so a resumed run "
+          "with another value would not be the run started with it; start a new run");
+    }
+  } else {
+    note("max_iterations", std::to_string(before.swarm.max_iterations),
+         std::to_string(after.swarm.max_iterations));
+  }
+  note("max_stall_iterations", std::to_string(before.swarm.max_stall_iterations),
+       std::to_string(after.swarm.max_stall_iterations));
+  note("max_wall_time_s", Decimal(before.swarm.max_wall_time_s),
+       Decimal(after.swarm.max_wall_time_s));
+  note("target_cost", target(before.swarm.target_cost), target(after.swarm.target_cost));
+  return changes;
 }
 
 Expected<RunSetup> LoadRunSetup(const std::string& path, std::optional<uint64_t> seed_override) {

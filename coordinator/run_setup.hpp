@@ -41,6 +41,23 @@ struct RunSetup {
   }
 };
 
+/// A stop criterion that a resume changed (`--resume DIR -c CONFIG` with a config that differs
+/// from the run's own in its stop criteria only; issue 13, item 16).
+struct StopCriterionChange {
+  int iteration = 0;   ///< the iteration the resumed run continued from
+  std::string field;   ///< e.g. "optimizer.max_iterations"
+  std::string from;    ///< the value in effect before ("none" for an unset target_cost)
+  std::string to;      ///< the value in effect after
+};
+
+/// How `after` (a resume's config) differs from `before` (the run's own) when only the stop
+/// criteria differ: optimizer.max_iterations, max_stall_iterations, max_wall_time_s and
+/// target_cost, each as its effective value (iteration left 0). Anything else that differs is
+/// refused, naming the first such field, and so is a new max_iterations of a multi-objective run
+/// (its mutation decays over max_iterations: a longer run would not have been the same run).
+Expected<std::vector<StopCriterionChange>> StopCriteriaChanges(const RunSetup& before,
+                                                               const RunSetup& after);
+
 /// What an optimizer message that leaves `bounds` / `topology` unset gets: chosen by measurement
 /// over the shipped problems (docs/optimizer.md, bench/optimizer_bench).
 inline constexpr pso::BoundHandling kDefaultBoundHandling = pso::BoundHandling::kClamp;

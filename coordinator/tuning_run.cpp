@@ -225,11 +225,25 @@ class ShortestDoublePrinter final : public google::protobuf::TextFormat::FastFie
   }
 };
 
+void SetStopCriteriaChanges(const std::vector<StopCriterionChange>& changes,
+                            pb::Checkpoint* checkpoint) {
+  checkpoint->clear_stop_criteria_changes();
+  for (const StopCriterionChange& c : changes) {
+    pb::StopCriterionChange* out = checkpoint->add_stop_criteria_changes();
+    out->set_iteration(c.iteration);
+    out->set_field(c.field);
+    out->set_from(c.from);
+    out->set_to(c.to);
+  }
+}
+
 template <typename SwarmT>
 pb::Checkpoint MakeCheckpoint(const std::string& run_id, const RunSetup& setup,
                               const SwarmT& swarm, int64_t evaluations, int64_t cache_hits,
-                              double elapsed_s) {
+                              double elapsed_s,
+                              const std::vector<StopCriterionChange>& changes) {
   pb::Checkpoint checkpoint;
+  SetStopCriteriaChanges(changes, &checkpoint);
   checkpoint.set_run_id(run_id);
   checkpoint.set_config_hash(setup.config_hash);
   checkpoint.set_seed(setup.multi_objective() ? setup.mopso.seed : setup.swarm.seed);
@@ -372,6 +386,12 @@ nlohmann::json BestJson(const TuningResult& r, const RunSetup& setup, bool finis
   // Gains of the best on a bound of the box (name -> "lower" / "upper"); {} when none.
   j["at_bounds"] = nlohmann::json::object();
   for (const GainAtBound& g : r.at_bounds) j["at_bounds"][g.name] = g.side;
+  // Stop criteria that resumes changed, oldest first; [] when none.
+  j["stop_criteria_changes"] = nlohmann::json::array();
+  for (const StopCriterionChange& c : r.stop_criteria_changes) {
+    j["stop_criteria_changes"].push_back(
+        {{"iteration", c.iteration}, {"field", c.field}, {"from", c.from}, {"to", c.to}});
+  }
   if (!r.stop_detail.empty()) j["stop_detail"] = r.stop_detail;
   j["seed"] = r.seed;
   j["elapsed_s"] = r.elapsed_s;
@@ -420,6 +440,9 @@ Status WriteFinalMetrics(const fs::path& dir, const RunSetup& setup, const Tunin
 // one (exactly one is set), and after a resume the checkpoint it was restored from.
 struct SwarmStart {
   pb::Checkpoint checkpoint;
+  /// What this resume changes in the stop criteria (the checkpoint's config differs from the
+  /// run's in these only); empty for the run's own config.
+  std::vector<StopCriterionChange> changes;
   std::optional<pso::Islands> swarm;  // optimizer.islands swarms (one unless it says more)
   std::optional<pso::MultiObjectiveSwarm> mopso;
 
@@ -472,11 +495,26 @@ Expected<SwarmStart> RestoreCheckpointFile(std::string_view file, const std::str
                            "DIR/config.textproto, the default of --resume without -c)");
   }
   if (checkpoint.config_hash() != setup.config_hash) {
-    return InvalidArgument(path + ": checkpoint belongs to another config (hash " +
-                           std::to_string(checkpoint.config_hash()) + ", " + setup.source +
-                           " has " + std::to_string(setup.config_hash) +
-                           "); resume with the run's own config (DIR/config.textproto, the "
-                           "default of --resume without -c)");
+    // Another config may only change the stop criteria (issue 13, item 16): it is compared with
+    // the run's own, DIR/config.textproto, which must be the checkpoint's.
+    const fs::path own_path = fs::path(path).parent_path() / "config.textproto";
+    auto own = LoadRunSetup(own_path.string(), std::nullopt);
+    if (!own.ok() || own->config_hash != checkpoint.config_hash()) {
+      return InvalidArgument(path + ": checkpoint belongs to another config (hash " +
+                             std::to_string(checkpoint.config_hash()) + ", " + setup.source +
+                             " has " + std::to_string(setup.config_hash) +
+                             "); resume with the run's own config (DIR/config.textproto, the "
+                             "default of --resume without -c)" +
+                             (own.ok() ? std::string()
+                                       : "; " + own_path.string() + " cannot be compared: " +
+                                             own.status().message()));
+    }
+    auto changes = StopCriteriaChanges(*own, setup);
+    if (!changes.ok()) {
+      return InvalidArgument(path + ": checkpoint belongs to another config: " +
+                             changes.status().message());
+    }
+    restored.changes = std::move(*changes);
   }
   int swarm_size = 0;
   if (multi_objective) {
@@ -579,6 +617,29 @@ Status StartResultsFiles(const fs::path& dir, const RunSetup& setup, const Swarm
     if (!evaluations_kept.ok()) return evaluations_kept.status();
     for (const auto* kept : {&*history_kept, &*evaluations_kept}) {
       if (Status s = kept->Apply(started.iteration()); !s.ok()) return s;
+    }
+    for (const pb::StopCriterionChange& c : checkpoint.stop_criteria_changes()) {
+      result.stop_criteria_changes.push_back({c.iteration(), c.field(), c.from(), c.to()});
+    }
+    if (checkpoint.config_hash() != setup.config_hash) {
+      // Resumed with new stop criteria: the directory takes the new config, and the checkpoint
+      // says so at once, so that a later --resume DIR without -c continues with it.
+      for (StopCriterionChange c : started.changes) {
+        c.iteration = started.iteration();
+        spdlog::info("run {}: {} changes from {} to {} at iteration {}", result.run_id, c.field,
+                     c.from, c.to, c.iteration);
+        result.stop_criteria_changes.push_back(std::move(c));
+      }
+      std::string config_text;
+      google::protobuf::TextFormat::PrintToString(setup.config, &config_text);
+      if (Status s = WriteFileAtomically((dir / "config.textproto").string(), config_text);
+          !s.ok()) {
+        return s;
+      }
+      pb::Checkpoint renewed = checkpoint;
+      renewed.set_config_hash(setup.config_hash);
+      SetStopCriteriaChanges(result.stop_criteria_changes, &renewed);
+      if (Status s = WriteCheckpoint((dir / "checkpoint.pb").string(), renewed); !s.ok()) return s;
     }
     // The cache is refilled from rows the checkpoint vouches for.
     if (setup.cache) RefillCache(evaluations_path, setup, cached);
@@ -721,7 +782,8 @@ Expected<TuningResult> RunParetoTuning(const RunSetup& setup, Evaluator& inner,
                 std::to_string(evaluations) + "," + std::to_string(cache_hits()) + "," +
                 Exact(now) + "," + std::to_string(swarm.archive().points().size()) + "\n",
             checkpoint_path,
-            MakeCheckpoint(result.run_id, setup, swarm, evaluations, cache_hits(), now));
+            MakeCheckpoint(result.run_id, setup, swarm, evaluations, cache_hits(), now,
+                           result.stop_criteria_changes));
         !s.ok()) {
       return s;
     }
@@ -887,7 +949,8 @@ Expected<TuningResult> RunTuning(const RunSetup& setup, Evaluator& inner,
     if (Status s = SubmitIteration(
             writer, evaluations_csv, history, std::move(rows), std::move(history_row),
             checkpoint_path,
-            MakeCheckpoint(result.run_id, setup, *swarm, evaluations, cache_hits(), now));
+            MakeCheckpoint(result.run_id, setup, *swarm, evaluations, cache_hits(), now,
+                           result.stop_criteria_changes));
         !s.ok()) {
       return s;
     }

@@ -28,6 +28,13 @@ nlohmann::json ReadJson(const std::string& path) {
   return nlohmann::json::parse(in);
 }
 
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
 // The paper's config without its optimizer block (whose fields are the defaults anyway), plus
 // `extra` (text format refuses a singular field given twice, so the block is replaced).
 std::string WriteConfig(const std::string& dir, const std::string& extra) {
@@ -184,6 +191,17 @@ optimizer { swarm_size: 16 max_iterations: )" << (kSanitized ? 25 : 200) << R"( 
   EXPECT_THAT(wrong.err, HasSubstr(dir + "/parts/checkpoint.pb: the checkpoint of a "
                                          "multi-objective (MOPSO, cost.objectives) run"));
 
+  // A multi-objective run's max_iterations is part of its algorithm (the mutation decays over
+  // it): another value on resume is refused (issue 13, item 16). A leading 1 makes it longer.
+  std::string longer = Slurp(config);
+  longer.replace(longer.find("max_iterations: "), std::string("max_iterations: ").size(),
+                 "max_iterations: 1");
+  std::ofstream(dir + "/mo-longer.textproto") << longer;
+  const CliResult extended =
+      RunDptune("run --in-process -q -c " + dir + "/mo-longer.textproto --resume " + dir + "/parts");
+  EXPECT_EQ(extended.exit_code, 2);
+  EXPECT_THAT(extended.err, HasSubstr("a multi-objective run's mutation decays over max_iterations"));
+
   // Without -c, the resumed run loads its own config (parts/config.textproto), as the
   // coordinator does: not the paper's, whose checkpoint kind and hash differ.
   const CliResult resumed = RunDptune("run --in-process --resume " + dir + "/parts");
@@ -206,6 +224,64 @@ optimizer { swarm_size: 16 max_iterations: )" << (kSanitized ? 25 : 200) << R"( 
   EXPECT_THAT(resumed.out, HasSubstr("Pareto front of " + std::to_string(b["pareto_size"].get<int>()) +
                                      " member(s), lowest ISE on it "));
   EXPECT_THAT(resumed.err, HasSubstr("front's lowest ISE "));
+  fs::remove_all(dir);
+}
+
+// history.csv without its last column (elapsed_s, the wall time): what two runs share.
+std::string HistoryWithoutTime(const std::string& dir) {
+  std::stringstream in(Slurp(dir + "/history.csv"));
+  std::string line, out;
+  while (std::getline(in, line)) out += line.substr(0, line.rfind(',')) + "\n";
+  return out;
+}
+
+// Issue 13, item 16: a finished run is extended by --resume with a config that changes only its
+// stop criteria. The result is that of a run started with them, bit for bit; best.json records
+// the change, and the directory takes the new config (a later --resume without -c keeps it).
+TEST(RunCliTest, AFinishedRunExtendedByResumeEqualsTheLongerRun) {
+  const std::string dir = FreshDir("run-extend");
+  for (const char* sub : {"short", "long", "other"}) fs::create_directories(dir + "/" + sub);
+  const std::string limits = " max_stall_iterations: 1000 }";
+  const std::string short_config =
+      WriteConfig(dir + "/short", "optimizer { max_iterations: 6" + limits);
+  const std::string long_config =
+      WriteConfig(dir + "/long", "optimizer { max_iterations: 12" + limits);
+  const std::string other_config =
+      WriteConfig(dir + "/other", "optimizer { max_iterations: 12 swarm_size: 20" + limits);
+  const std::string run = "run --in-process -q -c ";
+  ASSERT_EQ(RunDptune(run + short_config + " -o " + dir + "/extended").exit_code, 0);
+  ASSERT_EQ(ReadJson(dir + "/extended/best.json")["state"], "finished");
+  ASSERT_EQ(RunDptune(run + long_config + " -o " + dir + "/whole").exit_code, 0);
+
+  // Anything else that changes is refused, naming it, and leaves the directory alone.
+  const std::string before = Slurp(dir + "/extended/checkpoint.pb");
+  const CliResult other = RunDptune(run + other_config + " --resume " + dir + "/extended");
+  EXPECT_EQ(other.exit_code, 2);
+  EXPECT_THAT(other.err, HasSubstr("checkpoint belongs to another config: " + other_config +
+                                   " differs from the run's own config in more than its stop "
+                                   "criteria (added: optimizer.swarm_size: 20)"));
+  EXPECT_EQ(Slurp(dir + "/extended/checkpoint.pb"), before);
+
+  const CliResult extended = RunDptune(run + long_config + " --resume " + dir + "/extended");
+  ASSERT_EQ(extended.exit_code, 0) << extended.err;
+  const auto a = ReadJson(dir + "/whole/best.json");
+  const auto b = ReadJson(dir + "/extended/best.json");
+  for (const char* key : {"cost", "gains", "iterations", "evaluations", "cache_hits", "state"}) {
+    EXPECT_EQ(a[key], b[key]) << key;
+  }
+  EXPECT_EQ(b["iterations"], 12);
+  EXPECT_EQ(Slurp(dir + "/whole/evaluations.csv"), Slurp(dir + "/extended/evaluations.csv"));
+  EXPECT_EQ(HistoryWithoutTime(dir + "/whole"), HistoryWithoutTime(dir + "/extended"));
+  EXPECT_EQ(a["stop_criteria_changes"], nlohmann::json::array());
+  EXPECT_EQ(b["stop_criteria_changes"],
+            nlohmann::json::parse(R"([{"iteration": 6, "field": "optimizer.max_iterations",
+                                       "from": "6", "to": "12"}])"));
+  EXPECT_EQ(Slurp(dir + "/extended/config.textproto"), Slurp(dir + "/whole/config.textproto"));
+  // Without -c the run's own (now the longer) config: it is finished, nothing more to do.
+  const CliResult again = RunDptune("run --in-process -q --resume " + dir + "/extended");
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_EQ(ReadJson(dir + "/extended/best.json")["iterations"], 12);
+  EXPECT_EQ(ReadJson(dir + "/extended/best.json")["stop_criteria_changes"].size(), 1u);
   fs::remove_all(dir);
 }
 

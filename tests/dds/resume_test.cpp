@@ -147,8 +147,10 @@ TEST_F(ResumeTest, WorkOfTheKilledCoordinatorIsDroppedNotAccepted) {
 TEST_F(ResumeTest, ForeignCorruptOrTruncatedCheckpointIsRefusedAndLeavesTheDirectoryAlone) {
   const std::string config = ConfigWith(
       "optimizer { max_iterations: 120 max_stall_iterations: 1000 cache: false }", "mid");
+  // Another swarm (stop criteria alone may change on resume: issue 13, item 16).
   const std::string other = ConfigWith(
-      "optimizer { max_iterations: 121 max_stall_iterations: 1000 cache: false }", "other");
+      "optimizer { max_iterations: 120 max_stall_iterations: 1000 cache: false swarm_size: 31 }",
+      "other");
   const std::string twin = InProcessTwin(config, "mid");
   const std::string out = Path("dds");
   const std::string run_id = "refuse-" + std::to_string(::getpid());
