@@ -1,3 +1,5 @@
+#include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
@@ -11,6 +13,7 @@
 #include "common/files.hpp"
 #include "common/logging.hpp"
 #include "coordinator/report/run_report.hpp"
+#include "coordinator/scoring.hpp"
 #include "worker/episode_summary.hpp"
 #include "worker/sim/gains.hpp"
 
@@ -25,7 +28,81 @@ struct SimulateOptions {
   std::string output_dir;
   std::string compare_gains;       ///< a second episode with these gain overrides
   std::string compare_controller;  ///< a second episode with this controller
+  std::string case_name;           ///< --case: one case of a multi-case config
+  std::string best_dir;            ///< --best: the gains of DIR/best.json (and its config)
 };
+
+// "kq1=10,kq2=..." of a run's best.json, exact (the shortest text that reads back the same
+// double), for ApplyGainAssignments: `simulate --best DIR` scores exactly the gains run recorded.
+Expected<std::string> BestGainsOf(const std::string& dir) {
+  const std::string path = (std::filesystem::path(dir) / "best.json").string();
+  auto text = ReadFile(path);
+  if (!text.ok()) {
+    return InvalidArgument(path + ": cannot read (is " + dir + " a results directory?)");
+  }
+  const nlohmann::json j = nlohmann::json::parse(*text, nullptr, false);
+  if (j.is_discarded() || !j.is_object() || !j.contains("gains") || !j["gains"].is_object()) {
+    return InvalidArgument(path + ": not a best.json with a \"gains\" object");
+  }
+  std::string assignments;
+  for (const auto& [name, value] : j["gains"].items()) {
+    if (!value.is_number()) {
+      return InvalidArgument(path + ": gains." + name + " is not a number (the run has no best "
+                             "yet?)");
+    }
+    assignments += (assignments.empty() ? "" : ",") + name + "=" + ExactNumber(value.get<double>());
+  }
+  if (assignments.empty()) return InvalidArgument(path + ": \"gains\" is empty");
+  return assignments;
+}
+
+// The scenarios a simulation runs: every case, or the one --case names.
+Status PickCase(const std::string& name, const std::string& source, Scoring& scoring) {
+  if (name.empty()) return Status::Ok();
+  std::string names;
+  for (const ScenarioSpec& s : scoring.scenarios) {
+    if (s.name == name) {
+      const ScenarioSpec picked = s;
+      scoring.scenarios = {picked};
+      return Status::Ok();
+    }
+    names += (names.empty() ? "" : ", ") + s.name;
+  }
+  return InvalidArgument("--case " + name + ": " + source + " has no such case (its cases: " +
+                         names + ")");
+}
+
+// A multi-case config scored as `run` scores a candidate: per case and the aggregate.
+int PrintCases(const SimulateOptions& o, const Scoring& scoring, const std::string& source) {
+  const GainSetScore score = ScoreGainSet(scoring);
+  std::string objective(ToString(scoring.objectives.front()));
+  const std::string aggregation(ToString(scoring.aggregation));
+  if (o.json) {
+    nlohmann::json j;
+    j["cost"] = std::isfinite(score.cost()) ? nlohmann::json(score.cost()) : nlohmann::json();
+    j["objective"] = objective;
+    j["aggregation"] = aggregation;
+    for (size_t k = 0; k < scoring.objectives.size(); ++k) {
+      const double v = score.objectives[k];
+      j["objectives"][std::string(ToString(scoring.objectives[k]))] =
+          std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+    }
+    j["cases"] = CasesToJson(score, scoring);
+    std::printf("%s\n", j.dump(2).c_str());
+    return 0;
+  }
+  for (char& c : objective) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  std::printf("%s: %zu cases, cost = %s %s over them (as dptune run scores a candidate)\n",
+              source.c_str(), score.cases.size(), aggregation.c_str(), objective.c_str());
+  for (const CaseScore& c : score.cases) {
+    std::printf("  case %-20s %s %.10g  (%s, weight %g)\n", c.name.c_str(), objective.c_str(),
+                c.objectives.front(), std::string(sim::ToString(c.summary.result.status)).c_str(),
+                c.weight);
+  }
+  std::printf("%s %s %.10g\n", aggregation.c_str(), objective.c_str(), score.cost());
+  std::printf("(--case NAME for one case's step metrics, trajectory and report)\n");
+  return 0;
+}
 
 // "--gains kq1=5" for a controller without K_q changes nothing: say so (issue 13, item 14).
 // `names`: the gains ApplyGainAssignments set.
@@ -46,22 +123,53 @@ bool Comparing(const SimulateOptions& o) {
 }
 
 int RunSimulate(const SimulateOptions& o) {
-  const std::string source = o.config_path.empty() ? "configs/paper.textproto" : o.config_path;
-  auto config = o.config_path.empty() ? Expected<pb::RunConfig>(PaperConfig())
-                                      : LoadConfigFile(o.config_path);
+  // --best DIR without -c: the run's own config, so that the cost is the one the run recorded.
+  const std::string config_path =
+      !o.config_path.empty() || o.best_dir.empty()
+          ? o.config_path
+          : (std::filesystem::path(o.best_dir) / "config.textproto").string();
+  const std::string source = config_path.empty() ? "configs/paper.textproto" : config_path;
+  auto config = config_path.empty() ? Expected<pb::RunConfig>(PaperConfig())
+                                    : LoadConfigFile(config_path);
   if (!config.ok()) return Fail(config.status());
-  auto spec = ToEpisodeSpec(*config, source);
-  if (!spec.ok()) return Fail(spec.status());
-  if (o.controller == "original") spec->controller.kind = sim::ControllerKind::kOriginal;
-  if (o.controller == "modified") spec->controller.kind = sim::ControllerKind::kModified;
-  if (!o.gains.empty()) {
-    std::vector<std::string> names;
-    if (Status s = ApplyGainAssignments(o.gains, spec->controller.gains, &names); !s.ok()) {
-      return Fail(s);
-    }
-    WarnOfIneffectiveGains("--gains", names, spec->controller.kind);
+  auto scoring = ToScoring(*config, source);
+  if (!scoring.ok()) return Fail(scoring.status());
+  if (Status s = PickCase(o.case_name, source, *scoring); !s.ok()) return Fail(s);
+  std::string best_gains;
+  if (!o.best_dir.empty()) {
+    auto gains = BestGainsOf(o.best_dir);
+    if (!gains.ok()) return Fail(gains.status());
+    best_gains = std::move(*gains);
   }
-  if (Status s = ValidateGains(spec->controller, "--gains"); !s.ok()) return Fail(s);
+  // --controller, --best and --gains, in that order, on every case's episode.
+  for (ScenarioSpec& scenario : scoring->scenarios) {
+    sim::EpisodeSpec& e = scenario.episode;
+    if (o.controller == "original") e.controller.kind = sim::ControllerKind::kOriginal;
+    if (o.controller == "modified") e.controller.kind = sim::ControllerKind::kModified;
+    for (const auto& [flag, text] : {std::pair<const char*, const std::string&>{"--best", best_gains},
+                                     {"--gains", o.gains}}) {
+      if (text.empty()) continue;
+      std::vector<std::string> names;
+      if (Status s = ApplyGainAssignments(text, e.controller.gains, &names); !s.ok()) {
+        return Fail(text == best_gains ? s.WithContext(o.best_dir + "/best.json") : s);
+      }
+      if (&scenario == &scoring->scenarios.front()) {
+        WarnOfIneffectiveGains(flag, names, e.controller.kind);
+      }
+    }
+    if (Status s = ValidateGains(e.controller, "--gains"); !s.ok()) return Fail(s);
+  }
+  if (scoring->scenarios.size() > 1) {
+    // One report, one trajectory and one comparison are of one episode.
+    if (!o.output_dir.empty() || Comparing(o)) {
+      return Fail(InvalidArgument(std::string(!o.output_dir.empty() ? "-o" : "--compare") +
+                                  ": " + source + " has " +
+                                  std::to_string(scoring->scenarios.size()) +
+                                  " cases: pick one with --case NAME"));
+    }
+    return PrintCases(o, *scoring, source);
+  }
+  sim::EpisodeSpec* spec = &scoring->scenarios.front().episode;
   // The second episode: the first one's spec with the --compare changes applied.
   std::optional<sim::EpisodeSpec> compare_spec;
   if (Comparing(o)) {
@@ -146,7 +254,9 @@ int RunSimulate(const SimulateOptions& o) {
 void AddSimulateCommand(CLI::App& app, Action& run) {
   auto options = std::make_shared<SimulateOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "simulate", "Simulate one closed-loop episode and print its cost and step metrics.");
+      "simulate",
+      "Simulate one closed-loop episode and print its cost and step metrics; a config with cases "
+      "is scored over every case as dptune run scores a candidate.");
   cmd->add_option("-c,--config", options->config_path,
                   "Run configuration (protobuf text format); default: the paper's (configs/paper.textproto)");
   cmd->add_option("--controller", options->controller, "Controller: modified or original")
@@ -164,6 +274,12 @@ void AddSimulateCommand(CLI::App& app, Action& run) {
                   "Also simulate the same gains with this controller (modified or original) and "
                   "report both")
       ->check(CLI::IsMember({"modified", "original"}));
+  cmd->add_option("--case", options->case_name,
+                  "Simulate only this case of a config with cases (its trajectory, metrics and "
+                  "report); without it every case is scored and the aggregate printed");
+  cmd->add_option("--best", options->best_dir,
+                  "Start from the gains of DIR/best.json (a run's results directory); without -c "
+                  "also its config, DIR/config.textproto");
   cmd->callback([&run, options] { run = [options] { return RunSimulate(*options); }; });
 }
 

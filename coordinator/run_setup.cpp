@@ -117,6 +117,19 @@ pso::MopsoOptions ToMopsoOptions(const pb::Optimizer& o) {
   return m;
 }
 
+Expected<Scoring> ToScoring(const pb::RunConfig& config, const std::string& source) {
+  if (Status s = CheckConfigValues(config, source); !s.ok()) return s;
+  auto scenarios = ToScenarios(config, source);
+  if (!scenarios.ok()) return scenarios.status();
+  RunSetup setup;
+  if (Status s = ConvertCost(config, source, setup); !s.ok()) return s;
+  Scoring scoring;
+  scoring.scenarios = std::move(*scenarios);
+  scoring.objectives = std::move(setup.objectives);
+  scoring.aggregation = setup.aggregation;
+  return scoring;
+}
+
 Expected<RunSetup> MakeRunSetup(pb::RunConfig config, const std::string& source,
                                 std::optional<uint64_t> seed_override) {
   RunSetup setup;

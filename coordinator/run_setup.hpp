@@ -41,6 +41,17 @@ struct RunSetup {
   }
 };
 
+/// How a run scores a gain set, without the rest of the run (what `simulate` needs of a config,
+/// which may lack a search block): its scenarios, objectives and aggregation.
+struct Scoring {
+  std::vector<ScenarioSpec> scenarios;
+  std::vector<Objective> objectives{Objective::kIse};
+  Aggregation aggregation = Aggregation::kMean;
+};
+
+/// The config's scoring, validated as MakeRunSetup validates it.
+Expected<Scoring> ToScoring(const pb::RunConfig& config, const std::string& source);
+
 /// A stop criterion that a resume changed (`--resume DIR -c CONFIG` with a config that differs
 /// from the run's own in its stop criteria only; issue 13, item 16).
 struct StopCriterionChange {

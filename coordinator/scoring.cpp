@@ -53,14 +53,63 @@ Expected<std::vector<ScoredCandidate>> ScoreCandidates(
       out.cached = out.cached && first[s].cached;
       if (out.status == sim::EpisodeStatus::kOk) out.status = first[s].status;
     }
+    const std::span<const CandidateEvaluation> evaluations(first, scenarios);
     for (size_t k = 0; k < setup.objectives.size(); ++k) {
-      for (size_t s = 0; s < scenarios; ++s) values[s] = ObjectiveValue(first[s], setup.objectives[k]);
-      if (k == 0) out.per_scenario = values;
-      out.objectives.push_back(scenarios == 1 ? values[0]
-                                              : Aggregate(setup.aggregation, values, weights));
+      out.objectives.push_back(ScoreOverScenarios(setup.objectives[k], setup.aggregation,
+                                                  evaluations, weights,
+                                                  k == 0 ? &out.per_scenario : nullptr));
     }
   }
   return scored;
+}
+
+double ScoreOverScenarios(Objective objective, Aggregation aggregation,
+                          std::span<const CandidateEvaluation> evaluations,
+                          std::span<const double> weights, std::vector<double>* per_scenario) {
+  std::vector<double> values(evaluations.size());
+  for (size_t s = 0; s < evaluations.size(); ++s) values[s] = ObjectiveValue(evaluations[s], objective);
+  const double score = values.size() == 1 ? values[0] : Aggregate(aggregation, values, weights);
+  if (per_scenario != nullptr) *per_scenario = std::move(values);
+  return score;
+}
+
+GainSetScore ScoreGainSet(const Scoring& scoring) {
+  GainSetScore score;
+  std::vector<CandidateEvaluation> evaluations;
+  std::vector<double> weights;
+  for (const ScenarioSpec& s : scoring.scenarios) {
+    CaseScore c;
+    c.name = s.name;
+    c.weight = s.weight;
+    c.summary = SimulateWithMetrics(s.episode);
+    evaluations.push_back(EvaluationOf(c.summary.result));
+    weights.push_back(s.weight);
+    score.cases.push_back(std::move(c));
+  }
+  for (Objective o : scoring.objectives) {
+    std::vector<double> per_case;
+    score.objectives.push_back(
+        ScoreOverScenarios(o, scoring.aggregation, evaluations, weights, &per_case));
+    for (size_t s = 0; s < per_case.size(); ++s) score.cases[s].objectives.push_back(per_case[s]);
+  }
+  return score;
+}
+
+nlohmann::json CasesToJson(const GainSetScore& score, const Scoring& scoring) {
+  auto number = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  nlohmann::json cases = nlohmann::json::array();
+  for (const CaseScore& c : score.cases) {
+    nlohmann::json j = {{"name", c.name}, {"weight", c.weight}, {"cost", number(c.objectives[0])}};
+    for (size_t k = 0; k < scoring.objectives.size(); ++k) {
+      j[std::string(ToString(scoring.objectives[k]))] = number(c.objectives[k]);
+    }
+    const nlohmann::json summary = SummaryToJson(c.summary);
+    for (auto it = summary.begin(); it != summary.end(); ++it) {
+      if (!j.contains(it.key())) j[it.key()] = it.value();
+    }
+    cases.push_back(std::move(j));
+  }
+  return cases;
 }
 
 std::string EvaluationsHeader(const RunSetup& setup) {

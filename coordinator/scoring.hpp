@@ -7,7 +7,12 @@
 #include <vector>
 
 #include "coordinator/evaluator.hpp"
+#include <span>
+
+#include <nlohmann/json.hpp>
+
 #include "coordinator/run_setup.hpp"
+#include "worker/episode_summary.hpp"
 
 namespace dptune {
 
@@ -23,6 +28,36 @@ struct ScoredCandidate {
 Expected<std::vector<ScoredCandidate>> ScoreCandidates(
     const RunSetup& setup, Evaluator& evaluator,
     const std::vector<std::vector<double>>& candidates);
+
+/// An objective over a candidate's scenarios as the run scores it: the one scenario's value, or
+/// their aggregate (ObjectiveValue per scenario, then Aggregate with the scenarios' weights).
+/// per_scenario, if given, receives the values per scenario.
+double ScoreOverScenarios(Objective objective, Aggregation aggregation,
+                          std::span<const CandidateEvaluation> evaluations,
+                          std::span<const double> weights,
+                          std::vector<double>* per_scenario = nullptr);
+
+/// One gain set scored the way a run scores a candidate (issue 13, items 5 and 6): each case
+/// simulated with its trajectory and step metrics, each objective aggregated as ScoreCandidates
+/// does, so that `objectives` equals what `run` records for these gains, bit for bit.
+struct CaseScore {
+  std::string name;
+  double weight = 1.0;
+  EpisodeSummary summary;
+  std::vector<double> objectives;  ///< one per Scoring::objectives, in this case
+};
+struct GainSetScore {
+  std::vector<CaseScore> cases;
+  std::vector<double> objectives;  ///< aggregated over the cases
+  double cost() const { return objectives.front(); }
+};
+
+/// Simulates every scenario of `scoring` as given (the caller sets the gains on each episode).
+GainSetScore ScoreGainSet(const Scoring& scoring);
+
+/// [{"name", "weight", "cost" (the first objective), <objective name>: value ..., then
+/// SummaryToJson's fields}] per case.
+nlohmann::json CasesToJson(const GainSetScore& score, const Scoring& scoring);
 
 /// evaluations.csv: "iteration,particle,<gains>,cost,status,cached,worker" and, when the run has
 /// several scenarios, one column per scenario with its cost; several objectives: one column each.

@@ -9,7 +9,10 @@ CandidateEvaluation EvaluateCandidate(const sim::EpisodeSpec& base,
                                       std::span<const double> values) {
   sim::EpisodeSpec spec = base;
   sim::SetGains(spec.controller.gains, names, values);
-  const sim::EpisodeResult r = sim::RunEpisode(spec);
+  return EvaluationOf(sim::RunEpisode(spec));
+}
+
+CandidateEvaluation EvaluationOf(const sim::EpisodeResult& r) {
   CandidateEvaluation e;
   e.cost = r.cost();
   e.status = r.status;

@@ -24,6 +24,9 @@ struct CandidateEvaluation {
   std::string worker;      ///< who simulated it ("local" in process)
 };
 
+/// What a worker sends back of an episode's result.
+CandidateEvaluation EvaluationOf(const sim::EpisodeResult& result);
+
 /// Sets names[i] = values[i] on the spec's gains and runs the episode (cost only, no trajectory).
 /// Precondition: names are gain names and sizes match (validated at the edge).
 CandidateEvaluation EvaluateCandidate(const sim::EpisodeSpec& base,

@@ -1,6 +1,8 @@
 // `dptune simulate` as a user runs it.
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -85,6 +87,59 @@ TEST(SimulateCliTest, HelpWorks) {
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_THAT(r.out, HasSubstr("--gains"));
   EXPECT_EQ(RunDptune("--help").exit_code, 0);
+}
+
+// Issue 13, item 6: a config with cases is scored over every case as `run` scores a candidate,
+// and `--best DIR` replays a run's best on the run's own config: the aggregate is the cost the
+// run recorded, bit for bit (both are JSON doubles, printed exactly). `--case` picks one case.
+TEST(SimulateCliTest, ACaseConfigIsScoredAsRunScoresItAndBestReplaysTheRun) {
+  const std::string dir = FreshDir("simulate-cases");
+  std::ifstream paper(DPTUNE_SOURCE_DIR "/configs/paper.textproto");
+  std::stringstream text;
+  text << paper.rdbuf();
+  const std::string base = text.str().substr(0, text.str().find("\noptimizer {"));
+  const std::string config = dir + "/cases.textproto";
+  std::ofstream(config) << base << R"(
+cases { name: "start" }
+cases { name: "offset" scenario { initial_q: [5, -5, 1] } }
+cost { aggregation: MAX }
+optimizer { max_iterations: 3 }
+)";
+  const CliResult run = RunDptune("run --in-process -q -c " + config + " -o " + dir + "/run");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  std::ifstream best_file(dir + "/run/best.json");
+  const auto best = nlohmann::json::parse(best_file);
+
+  const CliResult all = RunDptune("simulate --json --best " + dir + "/run");
+  ASSERT_EQ(all.exit_code, 0) << all.err;
+  const auto j = nlohmann::json::parse(all.out);
+  EXPECT_EQ(j["cost"], best["cost"]);
+  EXPECT_EQ(j["aggregation"], "max");
+  ASSERT_EQ(j["cases"].size(), 2u);
+  EXPECT_EQ(j["cases"][0]["name"], "start");
+  EXPECT_EQ(j["cases"][1]["name"], "offset");
+  EXPECT_EQ(j["cost"].get<double>(), std::max(j["cases"][0]["cost"].get<double>(),
+                                              j["cases"][1]["cost"].get<double>()));
+  EXPECT_EQ(j["cases"][1]["gains"], j["cases"][0]["gains"]);
+
+  const CliResult one = RunDptune("simulate --json --best " + dir + "/run --case offset");
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  EXPECT_EQ(nlohmann::json::parse(one.out)["cost"], j["cases"][1]["cost"]);
+  const CliResult text_out = RunDptune("simulate -c " + config);
+  EXPECT_THAT(text_out.out, HasSubstr("2 cases, cost = max ISE over them"));
+  EXPECT_THAT(text_out.out, HasSubstr("case offset"));
+
+  const CliResult no_case = RunDptune("simulate -c " + config + " --case nope");
+  EXPECT_EQ(no_case.exit_code, 2);
+  EXPECT_THAT(no_case.err, HasSubstr("--case nope: " + config +
+                                     " has no such case (its cases: start, offset)"));
+  const CliResult output = RunDptune("simulate -c " + config + " -o " + dir + "/sim");
+  EXPECT_EQ(output.exit_code, 2);
+  EXPECT_THAT(output.err, HasSubstr("has 2 cases: pick one with --case NAME"));
+  const CliResult no_best = RunDptune("simulate --best " + dir);
+  EXPECT_EQ(no_best.exit_code, 2);
+  EXPECT_THAT(no_best.err, HasSubstr(dir + "/config.textproto"));
+  std::filesystem::remove_all(dir);
 }
 
 TEST(SimulateCliTest, ShippedConfigsAreValid) {
