@@ -386,6 +386,13 @@ nlohmann::json BestJson(const TuningResult& r, const RunSetup& setup, bool finis
   // Gains of the best on a bound of the box (name -> "lower" / "upper"); {} when none.
   j["at_bounds"] = nlohmann::json::object();
   for (const GainAtBound& g : r.at_bounds) j["at_bounds"][g.name] = g.side;
+  // The best's cost per case, once the run has finished (scored with the final metrics).
+  if (!r.best_cases.empty()) {
+    j["cases"] = nlohmann::json::array();
+    for (const auto& [name, cost] : r.best_cases) {
+      j["cases"].push_back({{"name", name}, {"cost", JsonNumber(cost)}});
+    }
+  }
   // Stop criteria that resumes changed, oldest first; [] when none.
   j["stop_criteria_changes"] = nlohmann::json::array();
   for (const StopCriterionChange& c : r.stop_criteria_changes) {
@@ -403,37 +410,88 @@ nlohmann::json BestJson(const TuningResult& r, const RunSetup& setup, bool finis
   return j;
 }
 
-Status WriteFinalMetrics(const fs::path& dir, const RunSetup& setup, const TuningResult& r) {
-  sim::EpisodeSpec best = setup.episode;
-  sim::SetGains(best.controller.gains, r.names, r.best_position);
-  const EpisodeSummary baseline_summary = SimulateWithMetrics(setup.episode);
-  const EpisodeSummary best_summary = SimulateWithMetrics(best);
+// The baseline (the config's own gains) and the best, each scored exactly as the run scores a
+// candidate: every case, aggregated the run's way (issue 13, item 5).
+struct FinalScores {
+  GainSetScore baseline;
+  GainSetScore best;
+};
+
+FinalScores ScoreBaselineAndBest(const RunSetup& setup, const TuningResult& r) {
+  Scoring scoring{setup.scenarios, setup.objectives, setup.aggregation};
+  FinalScores scores;
+  scores.baseline = ScoreGainSet(scoring);
+  for (ScenarioSpec& s : scoring.scenarios) {
+    sim::SetGains(s.episode.controller.gains, r.names, r.best_position);
+  }
+  scores.best = ScoreGainSet(scoring);
+  return scores;
+}
+
+// The final scores, and the best's cost per case into the result (best.json "cases").
+FinalScores FinalizeScores(const RunSetup& setup, TuningResult& result) {
+  FinalScores scores = ScoreBaselineAndBest(setup, result);
+  result.best_cases.clear();
+  for (const CaseScore& c : scores.best.cases) {
+    result.best_cases.emplace_back(c.name, c.objectives.front());
+  }
+  return scores;
+}
+
+// The trajectory for plots, on a 0.1 s grid (the metrics use the full 0.01 s grid).
+sim::Trajectory Thin(const sim::Trajectory& in) {
+  sim::Trajectory out;
+  for (size_t i = 0; i < in.t.size(); i += 10) {
+    out.t.push_back(in.t[i]);
+    out.q.push_back(in.q[i]);
+    out.p.push_back(in.p[i]);
+    out.tau.push_back(in.tau[i]);
+    out.z3.push_back(in.z3[i]);
+    if (i < in.tau_commanded.size()) out.tau_commanded.push_back(in.tau_commanded[i]);
+  }
+  return out;
+}
+
+// metrics.json: "baseline" and "best" (the first case's episodes, as before cases existed),
+// "aggregate" (the cost of each, as the run scores it) and "cases" (each case's pair); the
+// trajectories of the first case in trajectory_{baseline,best}.csv, of case k >= 1 in
+// trajectory_{baseline,best}_case<k>.csv.
+Status WriteFinalMetrics(const fs::path& dir, const RunSetup& setup, const FinalScores& scores) {
+  const Scoring scoring{setup.scenarios, setup.objectives, setup.aggregation};
   nlohmann::json metrics;
-  metrics["baseline"] = SummaryToJson(baseline_summary);
-  metrics["best"] = SummaryToJson(best_summary);
+  metrics["baseline"] = SummaryToJson(scores.baseline.cases.front().summary);
+  metrics["best"] = SummaryToJson(scores.best.cases.front().summary);
+  auto number = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  metrics["aggregate"] = {{"objective", std::string(ToString(setup.objectives.front()))},
+                          {"aggregation", std::string(ToString(setup.aggregation))},
+                          {"cases", setup.scenarios.size()},
+                          {"baseline", number(scores.baseline.cost())},
+                          {"best", number(scores.best.cost())}};
+  const nlohmann::json baseline_cases = CasesToJson(scores.baseline, scoring);
+  const nlohmann::json best_cases = CasesToJson(scores.best, scoring);
+  metrics["cases"] = nlohmann::json::array();
+  for (size_t k = 0; k < setup.scenarios.size(); ++k) {
+    metrics["cases"].push_back({{"name", setup.scenarios[k].name},
+                                {"weight", setup.scenarios[k].weight},
+                                {"baseline", baseline_cases[k]},
+                                {"best", best_cases[k]}});
+  }
   if (Status s = WriteFileAtomically((dir / "metrics.json").string(), metrics.dump(2) + "\n");
       !s.ok()) {
     return s;
   }
-  // The trajectories for plots, on a 0.1 s grid (the metrics above use the full 0.01 s grid).
-  auto thin = [](const sim::Trajectory& in) {
-    sim::Trajectory out;
-    for (size_t i = 0; i < in.t.size(); i += 10) {
-      out.t.push_back(in.t[i]);
-      out.q.push_back(in.q[i]);
-      out.p.push_back(in.p[i]);
-      out.tau.push_back(in.tau[i]);
-      out.z3.push_back(in.z3[i]);
+  for (size_t k = 0; k < setup.scenarios.size(); ++k) {
+    const std::string suffix = k == 0 ? "" : "_case" + std::to_string(k);
+    for (const auto& [name, score] : {std::pair<const char*, const GainSetScore*>{"baseline", &scores.baseline},
+                                      {"best", &scores.best}}) {
+      const fs::path path = dir / ("trajectory_" + std::string(name) + suffix + ".csv");
+      if (Status s = WriteTrajectoryCsv(path.string(), Thin(score->cases[k].summary.result.trajectory));
+          !s.ok()) {
+        return s;
+      }
     }
-    return out;
-  };
-  if (Status s = WriteTrajectoryCsv((dir / "trajectory_baseline.csv").string(),
-                                    thin(baseline_summary.result.trajectory));
-      !s.ok()) {
-    return s;
   }
-  return WriteTrajectoryCsv((dir / "trajectory_best.csv").string(),
-                            thin(best_summary.result.trajectory));
+  return Status::Ok();
 }
 
 // The swarm a run starts from: `swarm` for a single-objective run, `mopso` for a multi-objective
@@ -846,14 +904,18 @@ Expected<TuningResult> RunParetoTuning(const RunSetup& setup, Evaluator& inner,
   for (const pso::ParetoPoint& p : front) {
     result.front_lowest_first = std::min(result.front_lowest_first, p.objectives[0]);
   }
+  std::optional<FinalScores> scores;
+  if (finished && options.final_metrics && !result.best_position.empty()) {
+    scores = FinalizeScores(setup, result);
+  }
   nlohmann::json best = BestJson(result, setup, finished);
   best["pareto_size"] = front.size();
   best["pick_weights"] = weights;
   if (Status s = WriteFileAtomically((dir / "best.json").string(), best.dump(2) + "\n"); !s.ok()) {
     return s;
   }
-  if (finished && options.final_metrics && !result.best_position.empty()) {
-    if (Status s = WriteFinalMetrics(dir, setup, result); !s.ok()) return s;
+  if (scores) {
+    if (Status s = WriteFinalMetrics(dir, setup, *scores); !s.ok()) return s;
   }
   if (observer != nullptr) observer->OnIteration(FinalReport(result, setup, setup.mopso.max_iterations));
   return result;
@@ -985,13 +1047,17 @@ Expected<TuningResult> RunTuning(const RunSetup& setup, Evaluator& inner,
   result.cache_hits = cache_hits();
   result.elapsed_s = elapsed();
   const bool finished = result.stop_reason != pso::StopReason::kNone;
+  std::optional<FinalScores> scores;
+  if (finished && options.final_metrics && swarm->has_best()) {
+    scores = FinalizeScores(setup, result);
+  }
   if (Status s = WriteFileAtomically((dir / "best.json").string(),
                                      BestJson(result, setup, finished).dump(2) + "\n");
       !s.ok()) {
     return s;
   }
-  if (finished && options.final_metrics && swarm->has_best()) {
-    if (Status s = WriteFinalMetrics(dir, setup, result); !s.ok()) return s;
+  if (scores) {
+    if (Status s = WriteFinalMetrics(dir, setup, *scores); !s.ok()) return s;
   }
   if (observer != nullptr) observer->OnIteration(FinalReport(result, setup, setup.swarm.max_iterations));
   return result;

@@ -18,6 +18,7 @@
 #include <atomic>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "checkpoint.pb.h"
@@ -60,6 +61,8 @@ struct TuningResult {
   double elapsed_s = 0.0;
   std::string evaluator;
   std::vector<GainAtBound> at_bounds;
+  /// The best's cost per case (name, first objective), filled when the run finishes.
+  std::vector<std::pair<std::string, double>> best_cases;
   /// Stop criteria that resumes changed, oldest first (best.json "stop_criteria_changes").
   std::vector<StopCriterionChange> stop_criteria_changes;  ///< best_position's gains on a search bound
   std::string objective = "ISE";    ///< the (first) objective, as the config spells it

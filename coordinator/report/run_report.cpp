@@ -287,6 +287,29 @@ double EpisodesViewEnd(const std::vector<EpisodeView>& episodes,
   return end;
 }
 
+/// The figure of q_{axis+1} over time for the episodes (with the set-point); `size` gives its
+/// width and height. any: some episode has a trajectory (otherwise the figure says why none).
+std::string PositionFigure(Context& ctx, const std::vector<EpisodeView>& episodes, size_t axis,
+                           const std::string& id, const std::string& caption, bool any,
+                           const ChartOptions& size) {
+  const std::string key = kAxisKeys[axis];
+  if (!any) return Figure(EscapeXml(caption), NoTrajectories(episodes, "chart " + key));
+  ChartOptions o = size;
+  o.id = id;
+  o.title = caption + " over time";
+  o.x.label = "t [s]";
+  o.y.label = std::string(kAxisNames[axis]) + " [" + kAxisUnits[axis] + "]";
+  const double t_view = EpisodesViewEnd(episodes, PickQ, axis);
+  o.x.min = 0.0;
+  o.x.max = t_view;
+  SvgChart chart(o);
+  const std::string note = AddTimeSeries(chart, episodes, key, t_view, PickQ, axis);
+  if (ctx.spec) {
+    chart.AddReferenceLine({ctx.spec->scenario.setpoint[static_cast<int>(axis)], "set-point"});
+  }
+  return Figure(EscapeXml(caption) + note + MissingNote(episodes), Emit(ctx, chart, o.id));
+}
+
 void TimeHistoryCharts(HtmlPage& page, Context& ctx, const std::vector<EpisodeView>& episodes,
                        const std::string& figures_ref) {
   bool any = false;
@@ -298,23 +321,7 @@ void TimeHistoryCharts(HtmlPage& page, Context& ctx, const std::vector<EpisodeVi
     const std::string caption = std::string(key) + ": " +
                                 (i < 2 ? std::string("position ") + kAxisNames[i]
                                        : std::string("heading \u03c8 (yaw angle)"));
-    const std::string what = "chart " + key;
-    if (!any) {
-      page.Raw(Figure(EscapeXml(caption), NoTrajectories(episodes, what)));
-      continue;
-    }
-    ChartOptions o;
-    o.id = "chart-" + key;
-    o.title = caption + " over time";
-    o.x.label = "t [s]";
-    o.y.label = std::string(kAxisNames[i]) + " [" + kAxisUnits[i] + "]";
-    const double t_view = EpisodesViewEnd(episodes, PickQ, i);
-    o.x.min = 0.0;
-    o.x.max = t_view;
-    SvgChart chart(o);
-    const std::string note = AddTimeSeries(chart, episodes, key, t_view, PickQ, i);
-    if (ctx.spec) chart.AddReferenceLine({ctx.spec->scenario.setpoint[static_cast<int>(i)], "set-point"});
-    page.Raw(Figure(EscapeXml(caption) + note + MissingNote(episodes), Emit(ctx, chart, o.id)));
+    page.Raw(PositionFigure(ctx, episodes, i, "chart-" + key, caption, any, ChartOptions{}));
   }
 
   // The x-y path (Fig. 11).
@@ -473,6 +480,61 @@ void StepMetricsTable(HtmlPage& page, const json& data, const std::vector<Episod
   }
 }
 
+// A run with several cases (issue 13, item 5): each case's cost with the baseline and the best
+// gains, the aggregate both are scored by, and each further case's positions over time (the
+// first case has the full time histories below).
+void CasesSection(HtmlPage& page, Context& ctx, const json& metrics, const std::string& state) {
+  const json& cases = metrics["cases"];
+  page.Raw("<h2>Cases <span class=\"ref\">each candidate is scored over all of them</span></h2>\n"
+           "<table id=\"cases\"><thead><tr><th>case</th><th class=\"num\">weight</th>"
+           "<th class=\"num\">baseline ISE</th><th class=\"num\">PSO best ISE</th>"
+           "<th class=\"num\">change</th></tr></thead><tbody>\n");
+  auto change = [](std::optional<double> base, std::optional<double> best) {
+    return base && best && *base != 0.0 ? Format("%+.1f %%", (*best - *base) / *base * 100.0)
+                                        : std::string("n/a");
+  };
+  for (size_t k = 0; k < cases.size(); ++k) {
+    const std::string at = "/metrics/cases/" + std::to_string(k);
+    const json& c = cases[k];
+    page.Raw("<tr><th>" + EscapeXml(TextAt(c, "name")) + "</th><td class=\"num\">" +
+             Sig(NumberAt(c, "/weight"_json_pointer).value_or(1.0)) + "</td>" +
+             "<td class=\"num\" data-key=\"" + at + "/baseline/cost\">" +
+             Sig(NumberAt(c, "/baseline/cost"_json_pointer).value_or(NAN)) + "</td>" +
+             "<td class=\"num\" data-key=\"" + at + "/best/cost\">" +
+             Sig(NumberAt(c, "/best/cost"_json_pointer).value_or(NAN)) + "</td><td class=\"num\">" +
+             change(NumberAt(c, "/baseline/cost"_json_pointer), NumberAt(c, "/best/cost"_json_pointer)) +
+             "</td></tr>\n");
+  }
+  const auto base = NumberAt(metrics, "/aggregate/baseline"_json_pointer);
+  const auto best = NumberAt(metrics, "/aggregate/best"_json_pointer);
+  page.Raw("<tr class=\"aggregate\"><th>" + EscapeXml(TextAt(metrics["aggregate"], "aggregation")) +
+           " (the cost)</th><td></td><td class=\"num\" data-key=\"/metrics/aggregate/baseline\">" +
+           Sig(base.value_or(NAN)) + "</td><td class=\"num\" data-key=\"/metrics/aggregate/best\">" +
+           Sig(best.value_or(NAN)) + "</td><td class=\"num\">" + change(base, best) +
+           "</td></tr>\n</tbody></table>\n");
+  for (size_t k = 1; k < cases.size(); ++k) {
+    std::vector<EpisodeView> episodes(2);
+    const std::string suffix = "_case" + std::to_string(k);
+    episodes[0] = {"baseline", "baseline (config gains)", 1, true, cases[k]["baseline"],
+                   "trajectory_baseline" + suffix + ".csv", std::nullopt, ""};
+    episodes[1] = {"best", "PSO best", 0, false, cases[k]["best"],
+                   "trajectory_best" + suffix + ".csv", std::nullopt, ""};
+    for (EpisodeView& e : episodes) LoadTrajectory(ctx, e, state);
+    const std::string name = TextAt(cases[k], "name");
+    page.Raw("<h3>Case " + EscapeXml(name) + "</h3>\n<div class=\"grid3\">\n");
+    ChartOptions small;
+    small.width = 400;
+    small.height = 300;
+    const bool any = episodes[0].trajectory || episodes[1].trajectory;
+    for (size_t i = 0; i < 3; ++i) {
+      const std::string key = kAxisKeys[i];
+      page.Raw(PositionFigure(ctx, episodes, i, "chart-case" + std::to_string(k) + "-" + key,
+                              name + ": " + key, any, small));
+    }
+    page.Raw("</div>\n");
+  }
+}
+
 std::string Row(const std::string& key, const std::string& value_html) {
   return "<tr><th>" + EscapeXml(key) + "</th><td>" + value_html + "</td></tr>\n";
 }
@@ -553,9 +615,20 @@ std::string RunReport(Context& ctx, const json& best, const std::string& best_pr
   }
   if (!best_problem.empty()) page.Raw(MissingBlock("best.json", best_problem));
 
-  // Summary cards.
+  // Summary cards. The baseline is scored as the best is (every case, the run's aggregation):
+  // metrics.json "aggregate"; a run written before it had one case, whose cost it is.
   const auto best_cost = NumberAt(best, "/cost"_json_pointer);
-  const auto baseline_cost = NumberAt(episodes[0].metrics, "/cost"_json_pointer);
+  const bool has_aggregate = metrics && metrics->contains("aggregate");
+  const auto baseline_cost = has_aggregate
+                                 ? NumberAt(*metrics, "/aggregate/baseline"_json_pointer)
+                                 : NumberAt(episodes[0].metrics, "/cost"_json_pointer);
+  const int cases = metrics && metrics->contains("cases") && (*metrics)["cases"].is_array()
+                        ? static_cast<int>((*metrics)["cases"].size())
+                        : 1;
+  const std::string cost_label =
+      cases > 1 ? "best " + TextAt(best, "aggregation", "mean") + " ISE of " +
+                      std::to_string(cases) + " cases"
+                : std::string("best ISE");
   std::string improvement;
   if (best_cost && baseline_cost && *baseline_cost != 0.0) {
     improvement = Format("%+.1f %% vs baseline ", (*baseline_cost - *best_cost) / *baseline_cost *
@@ -567,7 +640,7 @@ std::string RunReport(Context& ctx, const json& best, const std::string& best_pr
   const std::string iterations = TextAt(best, "iterations", "?");
   const std::string stop = TextAt(best, "stop_detail", TextAt(best, "stop_reason", "?"));
   page.Raw("<div class=\"cards\">\n");
-  page.Raw(Card("best ISE", best_cost ? Sig(*best_cost) : "n/a", improvement, "card-cost"));
+  page.Raw(Card(cost_label, best_cost ? Sig(*best_cost) : "n/a", improvement, "card-cost"));
   page.Raw(Card("iterations", iterations,
                 max_iterations > 0 ? "of at most " + std::to_string(max_iterations) : "",
                 "card-iterations"));
@@ -723,7 +796,12 @@ std::string RunReport(Context& ctx, const json& best, const std::string& best_pr
     }
   }
 
-  TimeHistoryCharts(page, ctx, episodes, "(paper Figs. 8\u201310 and 11)");
+  if (cases > 1) CasesSection(page, ctx, *metrics, state);
+
+  TimeHistoryCharts(page, ctx, episodes,
+                    cases > 1 ? "case " + TextAt((*metrics)["cases"][0], "name") +
+                                    " (the first; the others are under Cases)"
+                              : std::string("(paper Figs. 8\u201310 and 11)"));
 
   StepMetricsTable(page, data, episodes, "(paper Table 3)");
 

@@ -190,5 +190,30 @@ TEST_F(BrowserTest, RunReportLoadsDrawsAndIsNotBlank) {
       fs::copy_options::overwrite_existing);
 }
 
+// Issue 13, item 5: the report of a run over cases loads, and draws each further case's positions
+// with both gain sets.
+TEST_F(BrowserTest, ACasesReportLoadsAndDrawsEachCase) {
+  const std::string config = work_ + "/cases.textproto";
+  std::ofstream(config) << R"(
+scenario { t_final_s: 300 }
+search { name: "kq1" lower: 0.01 upper: 10 }
+cases { name: "start" }
+cases { name: "offset" scenario { initial_q: [5, -5, 1] } }
+optimizer { swarm_size: 6 max_iterations: 3 }
+)";
+  const std::string dir = work_ + "/run";
+  const CliResult run = RunDptune("run --in-process -q -c " + config + " -o " + dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const BrowserResult dom = RunChromium(dir + "/report.html", "--dump-dom", work_);
+  ASSERT_EQ(dom.exit_code, 0) << dom.err;
+  EXPECT_THAT(ConsoleMessages(dom.err), ::testing::IsEmpty()) << dom.err;
+  const std::map<std::string, int> series = SeriesPerChart(dom.out);
+  for (const char* id : {"chart-case1-q1", "chart-case1-q2", "chart-case1-q3", "chart-q1"}) {
+    ASSERT_TRUE(series.count(id)) << id << " is not in the loaded page";
+    EXPECT_EQ(series.at(id), 2) << id << ": baseline and best";
+  }
+  EXPECT_THAT(dom.out, ::testing::HasSubstr("id=\"cases\""));
+}
+
 }  // namespace
 }  // namespace dptune::testing

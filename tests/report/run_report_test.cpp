@@ -3,6 +3,7 @@
 #include "coordinator/report/run_report.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -343,6 +344,57 @@ optimizer { swarm_size: 12 max_iterations: 10 seed: 3 archive_size: 20 }
   ASSERT_NE(report.xml.root->FindId("chart-pareto"), nullptr);
   ExpectChartsMatchFiles(report, dir + "/out");
   EXPECT_TRUE(report.data.at("missing").empty()) << report.data.at("missing").dump();
+  fs::remove_all(dir);
+}
+
+// Issue 13, item 5: a run over several cases compares like with like. The baseline is scored as
+// the best is (every case, the run's aggregation), the card compares the two aggregates, a table
+// gives each case's pair, each further case's positions are drawn from its own trajectory files,
+// and best.json carries the best's cost per case.
+TEST(CasesReportTest, TheBaselineIsScoredLikeTheBestOverEveryCase) {
+  const std::string dir = FreshDir("report-cases");
+  std::ofstream(dir + "/cases.textproto") << R"(
+scenario { t_final_s: 300 }
+search { name: "kq1" lower: 0.01 upper: 10 }
+search { name: "kq2" lower: 0.01 upper: 10 }
+cases { name: "start" }
+cases { name: "offset" scenario { initial_q: [5, -5, 1] } }
+cost { aggregation: MAX }
+optimizer { swarm_size: 8 max_iterations: 4 seed: 3 }
+)";
+  const CliResult r =
+      RunDptune("run --in-process -q -c " + dir + "/cases.textproto -o " + dir + "/out");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json metrics = ReadJsonFile(dir + "/out/metrics.json");
+  const json best = ReadJsonFile(dir + "/out/best.json");
+  ASSERT_EQ(metrics["cases"].size(), 2u);
+  const double base0 = metrics["cases"][0]["baseline"]["cost"].get<double>();
+  const double base1 = metrics["cases"][1]["baseline"]["cost"].get<double>();
+  EXPECT_EQ(metrics["aggregate"]["baseline"].get<double>(), std::max(base0, base1));
+  EXPECT_EQ(metrics["aggregate"]["best"], best["cost"]);
+  EXPECT_EQ(metrics["aggregate"]["aggregation"], "max");
+  ASSERT_EQ(best["cases"].size(), 2u);
+  EXPECT_EQ(best["cases"][1]["name"], "offset");
+  EXPECT_EQ(best["cases"][1]["cost"], metrics["cases"][1]["best"]["cost"]);
+  // The first case stays where single-case readers look for it.
+  EXPECT_EQ(metrics["baseline"]["ise"], metrics["cases"][0]["baseline"]["ise"]);
+
+  const ParsedReport report = ReadReport(dir + "/out/report.html");
+  ExpectChartsMatchFiles(report, dir + "/out");
+  ExpectTablesMatchData(report);
+  EXPECT_TRUE(report.data.at("missing").empty()) << report.data.at("missing").dump();
+  const XmlNode* table = report.xml.root->FindId("cases");
+  ASSERT_NE(table, nullptr);
+  EXPECT_EQ(table->FindAll("tr").size(), 4u) << "header, two cases, the aggregate";
+  for (const char* id : {"chart-case1-q1", "chart-case1-q2", "chart-case1-q3"}) {
+    EXPECT_NE(report.xml.root->FindId(id), nullptr) << id;
+  }
+  const XmlNode* card = report.xml.root->FindId("card-cost");
+  ASSERT_NE(card, nullptr);
+  EXPECT_THAT(card->InnerText(), HasSubstr("best max ISE of 2 cases"));
+  char baseline[64];
+  std::snprintf(baseline, sizeof baseline, "vs baseline %.6g", std::max(base0, base1));
+  EXPECT_THAT(card->InnerText(), HasSubstr(baseline));
   fs::remove_all(dir);
 }
 
