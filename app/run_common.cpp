@@ -53,6 +53,20 @@ void AddTuningOptions(CLI::App& cmd, RunCommandOptions& o) {
                  "Continue the interrupted run in this results directory from its checkpoint.pb "
                  "(with its own config.textproto unless -c is given)")
       ->check(CLI::ExistingDirectory);
+  CLI::Option* resume_existing = cmd.add_flag(
+      "--resume-existing", o.resume_existing,
+      "With -o DIR: continue the run in DIR when it holds a checkpoint, otherwise start it there "
+      "(for containers and pods that are restarted)");
+  resume_existing->needs(cmd.get_option("-o"))->excludes(cmd.get_option("--resume"));
+  // After parsing, before the command runs: --resume-existing becomes --resume DIR when DIR
+  // holds a checkpoint.
+  cmd.parse_complete_callback([&o] {
+    std::error_code error;
+    if (o.resume_existing &&
+        std::filesystem::exists(std::filesystem::path(o.output_dir) / "checkpoint.pb", error)) {
+      o.resume_dir = o.output_dir;
+    }
+  });
   cmd.add_flag("-q,--quiet", o.quiet, "No progress lines (warnings and errors are still shown)");
   cmd.add_flag("--force", o.force,
                "Write into an -o directory that already holds another run's results");

@@ -25,6 +25,7 @@ struct RunCommandOptions {
   int workers = 0;
   int domain = 0;
   bool private_run = false;  ///< `run --private`: a discovery tag of its own
+  bool resume_existing = false;  ///< --resume-existing: -o DIR with a checkpoint is resumed
 };
 
 /// --domain D (0..232).

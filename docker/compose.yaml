@@ -1,6 +1,9 @@
 # One coordinator and N workers on a bridge network:
-#   docker compose -f docker/compose.yaml up --scale worker=8
-# Results land in the named volume `results` (docker compose cp coordinator:/var/lib/dptune/results .).
+#   docker compose -f docker/compose.yaml up --scale worker=8 --exit-code-from coordinator
+# Workers serve until they are stopped, so without --exit-code-from (which stops them when the
+# coordinator exits, and exits with its status) `up` does not end. Results land in the named
+# volume `results` (docker compose cp coordinator:/var/lib/dptune/results .); a coordinator that
+# is restarted continues its run from the checkpoint there (--resume-existing).
 name: dptune
 
 services:
@@ -8,9 +11,9 @@ services:
     build:
       context: ..
       dockerfile: docker/Dockerfile
-    image: dptune:latest
+    image: dptune:0.1.0
     command: ["coordinator", "-c", "/etc/dptune/configs/paper.textproto",
-              "-o", "/var/lib/dptune/results/paper", "--min-workers", "1"]
+              "-o", "/var/lib/dptune/results/paper", "--resume-existing", "--min-workers", "1"]
     environment:
       CYCLONEDDS_URI: file:///etc/dptune/cyclonedds/unicast-peers.xml
       # The coordinator only needs to be reachable; the workers find it.
@@ -20,7 +23,7 @@ services:
     networks: [dds]
 
   worker:
-    image: dptune:latest
+    image: dptune:0.1.0
     depends_on: [coordinator]
     command: ["worker", "--threads", "1"]
     environment:

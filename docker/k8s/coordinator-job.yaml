@@ -1,6 +1,8 @@
-# The coordinator: one Job that runs the tuning to the end and keeps its results on a volume
-# (an emptyDir here: copy them out with `kubectl cp` before the pod goes, or use a PVC).
-# Its pod is what the headless service dptune-coordinator (service.yaml) resolves to.
+# The coordinator: one Job that runs the tuning to the end and keeps its results on the
+# PersistentVolumeClaim dptune-results (results-pvc.yaml). A pod that fails and is retried
+# (restartPolicy OnFailure, backoffLimit) continues the run from its checkpoint
+# (--resume-existing) instead of starting it again. Its pod is what the headless service
+# dptune-coordinator (service.yaml) resolves to.
 apiVersion: batch/v1
 kind: Job
 metadata:
@@ -16,9 +18,9 @@ spec:
       securityContext: {runAsNonRoot: true, runAsUser: 10001}
       containers:
         - name: coordinator
-          image: dptune:latest
+          image: dptune:0.1.0
           args: ["coordinator", "-c", "/etc/dptune/configs/paper.textproto",
-                 "-o", "/var/lib/dptune/results/paper", "--min-workers", "1"]
+                 "-o", "/var/lib/dptune/results/paper", "--resume-existing", "--min-workers", "1"]
           env:
             - name: CYCLONEDDS_URI
               value: file:///etc/dptune/cyclonedds/unicast-peers.xml
@@ -31,7 +33,7 @@ spec:
             - {name: results, mountPath: /var/lib/dptune/results}
       volumes:
         - name: results
-          emptyDir: {}
+          persistentVolumeClaim: {claimName: dptune-results}
         # - name: pki          # kubectl create secret generic dptune-pki --from-file=DIR
         #   secret: {secretName: dptune-pki}
         # and under volumeMounts: - {name: pki, mountPath: /etc/dptune/pki, readOnly: true}

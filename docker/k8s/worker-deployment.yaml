@@ -18,14 +18,17 @@ spec:
       securityContext: {runAsNonRoot: true, runAsUser: 10001}
       containers:
         - name: worker
-          image: dptune:latest
+          image: dptune:0.1.0
           args: ["worker", "--threads", "1"]
           env:
             - name: CYCLONEDDS_URI
               value: file:///etc/dptune/cyclonedds/unicast-peers.xml
-            # Unicast discovery: the headless service resolves to the coordinator's pod.
+            # Unicast discovery: the headless service of this namespace (downward API) resolves
+            # to the coordinator's pod.
+            - name: POD_NAMESPACE
+              valueFrom: {fieldRef: {fieldPath: metadata.namespace}}
             - name: DDS_PEER1
-              value: dptune-coordinator.default.svc.cluster.local
+              value: dptune-coordinator.$(POD_NAMESPACE).svc.cluster.local
           resources:
             requests: {cpu: "1", memory: 64Mi}
             limits: {memory: 256Mi}

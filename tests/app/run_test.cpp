@@ -21,6 +21,7 @@ namespace dptune::testing {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 namespace fs = std::filesystem;
 
 nlohmann::json ReadJson(const std::string& path) {
@@ -282,6 +283,26 @@ TEST(RunCliTest, AFinishedRunExtendedByResumeEqualsTheLongerRun) {
   ASSERT_EQ(again.exit_code, 0) << again.err;
   EXPECT_EQ(ReadJson(dir + "/extended/best.json")["iterations"], 12);
   EXPECT_EQ(ReadJson(dir + "/extended/best.json")["stop_criteria_changes"].size(), 1u);
+  fs::remove_all(dir);
+}
+
+// --resume-existing (containers and pods that are restarted, issue 13 item 17): -o DIR starts the
+// run when DIR holds no checkpoint and continues it when it does.
+TEST(RunCliTest, ResumeExistingStartsOrContinuesTheRunInTheDirectory) {
+  const std::string dir = FreshDir("run-resume-existing");
+  const std::string config = WriteConfig(dir, "optimizer { max_iterations: 3 }");
+  const std::string args = "run --in-process -c " + config + " -o " + dir + "/out --resume-existing";
+  const CliResult first = RunDptune(args);
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  EXPECT_THAT(first.err, Not(HasSubstr("resuming")));
+  const std::string run_id = ReadJson(dir + "/out/best.json")["run_id"];
+  const CliResult again = RunDptune(args);
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_THAT(again.err, HasSubstr("run " + run_id + ": resuming at iteration 3"));
+  EXPECT_EQ(ReadJson(dir + "/out/best.json")["run_id"], run_id);
+  const CliResult alone = RunDptune("run --in-process --resume-existing");
+  EXPECT_EQ(alone.exit_code, 2);
+  EXPECT_THAT(alone.err, HasSubstr("--resume-existing requires --output"));
   fs::remove_all(dir);
 }
 

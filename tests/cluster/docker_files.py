@@ -7,6 +7,7 @@ prints one JSON object for tests/cluster/docker_test.cpp:
   image_paths: /etc/dptune/... paths the files use, mapped to repository paths ({"where", "path",
                "repo_path"}; repo_path "" when no COPY provides it)
   runtime_packages: the runtime stage's apt-get install packages
+  images:   the images compose services and k8s containers run ({"where", "image"})
   errors:   what is wrong in the YAML itself (parse errors, peers that name no service, ...)
 
 Exit 3 when PyYAML is missing (Debian: python3-yaml).
@@ -24,7 +25,8 @@ except ImportError:
 
 root = sys.argv[1]
 docker = os.path.join(root, "docker")
-out = {"commands": [], "copies": [], "image_paths": [], "runtime_packages": [], "errors": []}
+out = {"commands": [], "copies": [], "image_paths": [], "runtime_packages": [], "images": [],
+       "errors": []}
 
 
 def dockerfile():
@@ -115,6 +117,8 @@ def compose():
         if isinstance(cmd, str):
             cmd = shlex.split(cmd)
         where = "compose.yaml service " + name
+        if svc.get("image"):
+            out["images"].append({"where": where, "image": str(svc["image"])})
         if cmd:
             out["commands"].append({"where": where, "argv": [str(c) for c in cmd]})
             note_paths(where, cmd)
@@ -145,6 +149,7 @@ def k8s():
         except yaml.YAMLError as e:
             out["errors"].append("k8s/" + f + ": " + str(e))
     services = {}
+    claims = {d["metadata"]["name"] for _, d in docs if d.get("kind") == "PersistentVolumeClaim"}
     pods = []  # (file, labels, containers)
     for f, d in docs:
         for key in ("apiVersion", "kind", "metadata"):
@@ -160,9 +165,19 @@ def k8s():
             if sel and any(labels.get(k) != v for k, v in sel.items()):
                 out["errors"].append("k8s/" + f + ": selector does not match the pod labels")
             pods.append((f, labels, tpl["spec"].get("containers", [])))
+            for v in tpl["spec"].get("volumes") or []:
+                claim = (v.get("persistentVolumeClaim") or {}).get("claimName")
+                if claim is not None and claim not in claims:
+                    out["errors"].append("k8s/" + f + ": volume " + v.get("name", "?") +
+                                         " claims " + claim + ", which no manifest declares")
+                if kind == "Job" and "emptyDir" in v:
+                    out["errors"].append("k8s/" + f + ": volume " + v.get("name", "?") +
+                                         " is an emptyDir: a retried pod would lose the run")
     for f, labels, containers in pods:
         for c in containers:
             where = "k8s/" + f + " container " + c.get("name", "?")
+            if c.get("image"):
+                out["images"].append({"where": where, "image": str(c["image"])})
             argv = (c.get("command") or [])[1:] if (c.get("command") or [""])[0] == "dptune" else []
             argv = argv + [str(a) for a in (c.get("args") or [])]
             if argv:
@@ -171,6 +186,9 @@ def k8s():
             env = env_of(c)
             note_paths(where, env.values())
             peer = env.get("DDS_PEER1")
+            if peer and ".default." in str(peer):
+                out["errors"].append(where + ": DDS_PEER1=" + peer + " hard-codes the namespace "
+                                     "default (use $(POD_NAMESPACE) from the downward API)")
             if peer:
                 svc_name = str(peer).split(".", 1)[0]
                 svc = services.get(svc_name)

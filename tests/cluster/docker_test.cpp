@@ -6,6 +6,7 @@
 // the Dockerfile's COPY sources exist; its runtime apt packages exist in Debian (`apt-cache
 // policy`, skipped when the apt lists are empty) and provide every library dptune links.
 
+#include <algorithm>
 #include <cctype>
 #include <cstdio>
 #include <map>
@@ -77,6 +78,25 @@ TEST_F(DockerFilesTest, YamlParsesAndIsConsistent) {
                         "k8s/worker-deployment.yaml container worker"}) {
     EXPECT_TRUE(where.count(w)) << w << " runs no dptune command";
   }
+}
+
+// Issue 13, item 17: images by version, a coordinator that resumes when its pod or container is
+// restarted (its results on a PersistentVolumeClaim in k8s; the checks of the claim, the
+// emptyDir and the namespace are in docker_files.py's errors above).
+TEST_F(DockerFilesTest, ImagesAreVersionedAndRestartedCoordinatorsResume) {
+  const std::string version = RunDptune("--version").out;
+  ASSERT_EQ(version.rfind("dptune ", 0), 0u) << version;
+  const std::string tag = "dptune:" + version.substr(7, version.find_first_of(" \n", 7) - 7);
+  ASSERT_GE(files_["images"].size(), 3u) << files_["images"].dump(1);
+  for (const auto& i : files_["images"]) EXPECT_EQ(i["image"], tag) << i["where"];
+  int coordinators = 0;
+  for (const auto& c : files_["commands"]) {
+    const auto argv = c["argv"].get<std::vector<std::string>>();
+    if (argv.empty() || argv[0] != "coordinator") continue;
+    ++coordinators;
+    EXPECT_NE(std::find(argv.begin(), argv.end(), "--resume-existing"), argv.end()) << c["where"];
+  }
+  EXPECT_EQ(coordinators, 2) << "compose and k8s";
 }
 
 TEST_F(DockerFilesTest, EveryCommandAndFlagTheFilesRunExists) {
