@@ -1,6 +1,8 @@
 #include "worker/episode_summary.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -40,10 +42,30 @@ EpisodeSummary SimulateWithMetrics(const sim::EpisodeSpec& spec) {
   summary.result = sim::RunEpisode(spec, options);
   const sim::Trajectory& tr = summary.result.trajectory;
   if (tr.t.size() >= 2) {
-    std::vector<double> y(tr.t.size());
+    std::array<std::vector<double>, 3> q;
+    const double setpoint[3] = {spec.scenario.setpoint[0], spec.scenario.setpoint[1],
+                                spec.scenario.setpoint[2]};
+    double settled_s = 0.0;
+    bool settles = true;
     for (int axis = 0; axis < 3; ++axis) {
-      for (size_t i = 0; i < tr.t.size(); ++i) y[i] = tr.q[i][axis];
-      summary.axes[axis] = sim::ComputeStepInfo(tr.t, y);
+      q[axis].resize(tr.t.size());
+      for (size_t i = 0; i < tr.t.size(); ++i) q[axis][i] = tr.q[i][axis];
+      sim::StepInfo& s = summary.axes[axis];
+      s = sim::ComputeStepInfo(tr.t, q[axis]);
+      const double min_step = axis < 2 ? sim::kMinStepPosition : sim::kMinStepHeading;
+      summary.step[axis] = std::abs(q[axis].front() - setpoint[axis]) >= min_step;
+      if (!summary.step[axis]) {
+        constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+        s.rise_time_s = s.settling_time_s = s.overshoot_pct = s.undershoot_pct = kNaN;
+      } else if (std::isfinite(s.settling_time_s)) {
+        settled_s = std::max(settled_s, s.settling_time_s);
+      } else {
+        settles = false;
+      }
+    }
+    if (settles && summary.result.status == sim::EpisodeStatus::kOk) {
+      summary.footprint = sim::ComputeFootprint(tr.t, q[0], q[1], q[2], setpoint,
+                                                tr.t.front() + settled_s);
     }
   }
   return summary;
@@ -72,9 +94,22 @@ nlohmann::json SummaryToJson(const EpisodeSummary& summary) {
         {"undershoot_pct", NumberOrNull(s.undershoot_pct)},
         {"initial_value", NumberOrNull(s.initial_value)},
         {"final_value", NumberOrNull(s.final_value)},
+        {"step", summary.step[axis]},
     };
   }
   j["axes"] = axes;
+  if (summary.footprint) {
+    const sim::Footprint& f = *summary.footprint;
+    j["footprint"] = {{"from_s", f.from_s},
+                      {"mean_position_error_m", f.mean_position_error},
+                      {"max_position_error_m", f.max_position_error},
+                      {"radius95_m", f.radius95},
+                      {"mean_heading_error_rad", f.mean_heading_error},
+                      {"max_heading_error_rad", f.max_heading_error},
+                      {"samples", f.samples}};
+  } else {
+    j["footprint"] = nullptr;
+  }
   const sim::EpisodeSpec& spec = summary.spec;
   // Thruster limits (null = unlimited) and the time spent at them, per axis (surge, sway, yaw).
   const auto limits = [](const sim::Vec3& v) {
@@ -138,11 +173,22 @@ std::string SummaryToText(const EpisodeSummary& summary) {
   const char* names[3] = {"q1 x ", "q2 y ", "q3 psi"};
   for (int axis = 0; axis < 3; ++axis) {
     const sim::StepInfo& s = summary.axes[axis];
-    std::snprintf(line, sizeof line, "%-6s %9s %13s %14s %15s  %.3g\n", names[axis],
+    std::snprintf(line, sizeof line, "%-6s %9s %13s %14s %15s  %.3g%s\n", names[axis],
                   Fixed(s.rise_time_s, 2).c_str(), Fixed(s.settling_time_s, 2).c_str(),
                   Fixed(s.overshoot_pct, 2).c_str(), Fixed(s.undershoot_pct, 2).c_str(),
-                  s.final_value);
+                  s.final_value, summary.step[axis] ? "" : "  (no step: starts at the set-point)");
     out << line;
+  }
+  if (summary.footprint) {
+    const sim::Footprint& f = *summary.footprint;
+    std::snprintf(line, sizeof line,
+                  "footprint   from t = %.1f s: position error mean %.3g, max %.3g, 95 %% radius "
+                  "%.3g m; heading error mean %.3g, max %.3g rad\n",
+                  f.from_s, f.mean_position_error, f.max_position_error, f.radius95,
+                  f.mean_heading_error, f.max_heading_error);
+    out << line;
+  } else {
+    out << "footprint   n/a (an axis never settles)\n";
   }
   return out.str();
 }

@@ -3,6 +3,7 @@
 /// trajectory.csv), shared by `simulate`, `run` and `coordinator`.
 
 #include <array>
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -17,6 +18,12 @@ struct EpisodeSummary {
   sim::EpisodeSpec spec;
   sim::EpisodeResult result;          ///< with the trajectory on the 0.01 s grid
   std::array<sim::StepInfo, 3> axes;  ///< q1, q2, q3
+  /// Whether the axis makes a step (initial error >= sim::kMinStepPosition / kMinStepHeading);
+  /// the step metrics of an axis that does not are NaN (shown n/a).
+  std::array<bool, 3> step{true, true, true};
+  /// After every stepping axis has settled (from the longest settling time; from t0 when no axis
+  /// steps); empty when a stepping axis never settles or there is no trajectory.
+  std::optional<sim::Footprint> footprint;
 };
 
 /// Runs the episode with a recorded trajectory and computes the step metrics of q1..q3.
@@ -25,7 +32,9 @@ EpisodeSummary SimulateWithMetrics(const sim::EpisodeSpec& spec);
 /// The metrics object: status, ise, iae, itae, effort, steps, rhs_evaluations, axes{q1,q2,q3}
 /// with rise_time_s, settling_time_s, overshoot_pct, undershoot_pct, final_value (NaN -> null),
 /// thrusters{limited, max_force, max_rate, time_constant_s, saturated_time_s, rate_limited_time_s}
-/// (per axis; null limit = unlimited), plus the controller and gains used.
+/// (per axis; null limit = unlimited), plus the controller and gains used. axes.qN.step says
+/// whether the axis makes a step; footprint {from_s, mean/max_position_error_m, radius95_m,
+/// mean/max_heading_error_rad, samples} or null (a stepping axis never settled).
 nlohmann::json SummaryToJson(const EpisodeSummary& summary);
 
 /// A readable multi-line summary for terminals.

@@ -466,6 +466,14 @@ void StepMetricsTable(HtmlPage& page, const json& data, const std::vector<Episod
     row("", {"final value [" + std::string(kAxisUnits[i]) + "]", p + "/final_value", "%.3g",
              false});
   }
+  // The DP footprint once settled (issue 13, item 8): what station keeping is judged by.
+  row("footprint <span class=\"ref\">after settling</span>",
+      {"from t [s]", "/footprint/from_s", "%.1f", false});
+  row("", {"mean position error [m]", "/footprint/mean_position_error_m", "%.3g", true});
+  row("", {"max position error [m]", "/footprint/max_position_error_m", "%.3g", true});
+  row("", {"95 % radius [m]", "/footprint/radius95_m", "%.3g", true});
+  row("", {"mean heading error [rad]", "/footprint/mean_heading_error_rad", "%.3g", true});
+  row("", {"max heading error [rad]", "/footprint/max_heading_error_rad", "%.3g", true});
   row("cost", {"ISE \u222be\u1d40e dt", "/ise", "sig", true});
   row("", {"IAE", "/iae", "sig", true});
   row("", {"ITAE", "/itae", "sig", true});
@@ -475,8 +483,9 @@ void StepMetricsTable(HtmlPage& page, const json& data, const std::vector<Episod
     page.Raw("<p class=\"subtitle\">Improvement = (" + EscapeXml(episodes[0].label) + " \u2212 " +
              EscapeXml(episodes[1].label) + ") / |" + EscapeXml(episodes[0].label) +
              "| \u00d7 100: positive means lower (better) with " + EscapeXml(episodes[1].label) +
-             "; a higher effort shows as negative. n/a: the metric is undefined (e.g. never "
-             "settled).</p>\n");
+             "; a higher effort shows as negative. n/a: the metric is undefined (never settled, "
+             "or no step: an axis that starts within 0.1 m / 0.01 rad of its set-point has no "
+             "step response, and its footprint is what counts).</p>\n");
   }
 }
 

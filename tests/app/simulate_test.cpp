@@ -142,6 +142,42 @@ optimizer { max_iterations: 3 }
   std::filesystem::remove_all(dir);
 }
 
+// Issue 13, item 8: an episode that starts at its set-point has no step response (its step
+// metrics are null, not a 5000 % overshoot of a millimetre "step"), and every episode has its DP
+// footprint after settling.
+TEST(SimulateCliTest, StationKeepingHasNoStepMetricsButAFootprint) {
+  const std::string dir = FreshDir("simulate-station");
+  std::ofstream(dir + "/sk.textproto") << R"(
+scenario { initial_q: [0, 0, 0] t_final_s: 300 }
+disturbance { phase { start_time_s: 0 constant: [0.01, 0.01, 0.001] } }
+)";
+  const CliResult station = RunDptune("simulate --json -c " + dir + "/sk.textproto");
+  ASSERT_EQ(station.exit_code, 0) << station.err;
+  const auto s = nlohmann::json::parse(station.out);
+  for (const char* axis : {"q1", "q2", "q3"}) {
+    EXPECT_EQ(s["axes"][axis]["step"], false) << axis;
+    EXPECT_TRUE(s["axes"][axis]["overshoot_pct"].is_null()) << axis;
+    EXPECT_TRUE(s["axes"][axis]["settling_time_s"].is_null()) << axis;
+  }
+  ASSERT_TRUE(s["footprint"].is_object()) << s.dump();
+  EXPECT_EQ(s["footprint"]["from_s"], 0.0);
+  EXPECT_GT(s["footprint"]["max_position_error_m"].get<double>(), 0.0) << "the load moves it";
+  EXPECT_LE(s["footprint"]["radius95_m"].get<double>(),
+            s["footprint"]["max_position_error_m"].get<double>());
+
+  // The paper's step: metrics as before, the footprint from the longest settling time on.
+  const CliResult step = RunDptune("simulate --json");
+  ASSERT_EQ(step.exit_code, 0) << step.err;
+  const auto p = nlohmann::json::parse(step.out);
+  double settled = 0.0;
+  for (const char* axis : {"q1", "q2", "q3"}) {
+    EXPECT_EQ(p["axes"][axis]["step"], true) << axis;
+    settled = std::max(settled, p["axes"][axis]["settling_time_s"].get<double>());
+  }
+  EXPECT_NEAR(p["footprint"]["from_s"].get<double>(), settled, 0.01) << "the next 0.01 s sample";
+  std::filesystem::remove_all(dir);
+}
+
 TEST(SimulateCliTest, ShippedConfigsAreValid) {
   for (const auto& entry : std::filesystem::directory_iterator(DPTUNE_SOURCE_DIR "/configs")) {
     if (entry.path().extension() != ".textproto") continue;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "common/check.hpp"
 
@@ -75,6 +76,37 @@ StepInfo ComputeStepInfo(std::span<const double> t, std::span<const double> y,
     info.undershoot_pct = 100.0 * std::max(0.0, (y_max - info.initial_value) / magnitude);
   }
   return info;
+}
+
+Footprint ComputeFootprint(std::span<const double> t, std::span<const double> x,
+                           std::span<const double> y, std::span<const double> psi,
+                           const double setpoint[3], double from_s) {
+  DPTUNE_CHECK(!t.empty() && x.size() == t.size() && y.size() == t.size() && psi.size() == t.size());
+  size_t first = static_cast<size_t>(std::lower_bound(t.begin(), t.end(), from_s) - t.begin());
+  first = std::min(first, t.size() - 1);
+  Footprint f;
+  f.from_s = t[first];
+  std::vector<double> errors;
+  errors.reserve(t.size() - first);
+  double heading_sum = 0.0;
+  for (size_t i = first; i < t.size(); ++i) {
+    const double e = std::hypot(x[i] - setpoint[0], y[i] - setpoint[1]);
+    const double h = std::abs(std::remainder(psi[i] - setpoint[2], 2.0 * M_PI));
+    errors.push_back(e);
+    f.max_position_error = std::max(f.max_position_error, e);
+    f.max_heading_error = std::max(f.max_heading_error, h);
+    f.mean_position_error += e;
+    heading_sum += h;
+  }
+  f.samples = static_cast<int64_t>(errors.size());
+  f.mean_position_error /= static_cast<double>(errors.size());
+  f.mean_heading_error = heading_sum / static_cast<double>(errors.size());
+  // The nearest-rank 95th percentile: the smallest e that at least 95 % of the samples do not
+  // exceed.
+  const size_t rank = static_cast<size_t>(std::ceil(0.95 * static_cast<double>(errors.size())));
+  std::nth_element(errors.begin(), errors.begin() + static_cast<long>(rank - 1), errors.end());
+  f.radius95 = errors[rank - 1];
+  return f;
 }
 
 }  // namespace dptune::sim

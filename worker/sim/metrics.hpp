@@ -3,6 +3,7 @@
 /// y(t_end) given by the data, 10 %-90 % rise time, 2 % settling band, linear interpolation of
 /// crossings between samples).
 
+#include <cstdint>
 #include <span>
 
 namespace dptune::sim {
@@ -31,5 +32,31 @@ struct StepInfoOptions {
 /// Precondition: t and y have the same size >= 2 and t increases.
 StepInfo ComputeStepInfo(std::span<const double> t, std::span<const double> y,
                          const StepInfoOptions& options = {});
+
+/// An axis whose initial error |y(t0) - set-point| is below this makes no step, and step metrics
+/// of it mean nothing (station keeping: a disturbance's 0.05 m excursion read as a 5000 %
+/// overshoot of a 0.001 m "step"). In the model's units: 0.1 m for q1, q2 and 0.01 rad (0.57 deg)
+/// for the heading q3.
+inline constexpr double kMinStepPosition = 0.1;
+inline constexpr double kMinStepHeading = 0.01;
+
+/// The DP footprint: how closely the vessel holds its set-point once it has settled, over the
+/// samples from `from_s` on (a uniform grid, so sample means are time means). Horizontal error
+/// e = |(x, y) - (x_d, y_d)|; heading error |psi - psi_d| wrapped to [0, pi].
+struct Footprint {
+  double from_s = 0.0;
+  double mean_position_error = 0.0;
+  double max_position_error = 0.0;
+  double radius95 = 0.0;  ///< the 95th percentile of e: the radius of the circle holding 95 %
+  double mean_heading_error = 0.0;
+  double max_heading_error = 0.0;
+  int64_t samples = 0;
+};
+
+/// Over the samples with t >= from_s (at least one: the last). Precondition: t, x, y, psi of
+/// the same size >= 1.
+Footprint ComputeFootprint(std::span<const double> t, std::span<const double> x,
+                           std::span<const double> y, std::span<const double> psi,
+                           const double setpoint[3], double from_s);
 
 }  // namespace dptune::sim

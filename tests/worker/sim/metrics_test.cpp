@@ -93,5 +93,49 @@ TEST(MetricsTest, CrossingsAreInterpolatedLinearly) {
   EXPECT_NEAR(info.rise_time_s, 0.8, 1e-12);
 }
 
+// The DP footprint (issue 13, item 8) on tracks with known answers. A vessel circling its
+// set-point at radius r: every error is r. Sample statistics are exact up to rounding (1e-12).
+TEST(FootprintTest, ACircleAroundTheSetPointHasItsRadiusEverywhere) {
+  std::vector<double> t, x, y, psi;
+  for (int i = 0; i <= 1000; ++i) {
+    const double a = 2.0 * std::numbers::pi * i / 1000.0;
+    t.push_back(i * 0.1);
+    x.push_back(5.0 + 2.0 * std::cos(a));
+    y.push_back(-3.0 + 2.0 * std::sin(a));
+    psi.push_back(0.5 + 2.0 * std::numbers::pi);  // one turn more than the set-point: 0 error
+  }
+  const double setpoint[3] = {5.0, -3.0, 0.5};
+  const Footprint f = ComputeFootprint(t, x, y, psi, setpoint, 0.0);
+  EXPECT_NEAR(f.mean_position_error, 2.0, 1e-12);
+  EXPECT_NEAR(f.max_position_error, 2.0, 1e-12);
+  EXPECT_NEAR(f.radius95, 2.0, 1e-12);
+  EXPECT_NEAR(f.max_heading_error, 0.0, 1e-12);
+  EXPECT_EQ(f.samples, 1001);
+}
+
+// Errors 1, 2, ..., 100 m after t = 50 (and 1000 m before, which must not count): mean 50.5,
+// max 100, nearest-rank 95th percentile 95; heading errors wrap (3 pi - 0.1 is 0.1 from pi).
+TEST(FootprintTest, OnlyTheSamplesAfterSettlingCountAndThePercentileIsNearestRank) {
+  std::vector<double> t, x, y, psi;
+  for (int i = 0; i < 150; ++i) {
+    t.push_back(i);
+    const bool settled = i >= 50;
+    x.push_back(settled ? static_cast<double>(i - 49) : 1000.0);
+    y.push_back(0.0);
+    psi.push_back(settled ? 3.0 * std::numbers::pi - 0.1 : 3.0);
+  }
+  const double setpoint[3] = {0.0, 0.0, std::numbers::pi};
+  const Footprint f = ComputeFootprint(t, x, y, psi, setpoint, 49.5);
+  EXPECT_EQ(f.from_s, 50.0);
+  EXPECT_EQ(f.samples, 100);
+  EXPECT_NEAR(f.mean_position_error, 50.5, 1e-12);
+  EXPECT_EQ(f.max_position_error, 100.0);
+  EXPECT_EQ(f.radius95, 95.0);
+  EXPECT_NEAR(f.mean_heading_error, 0.1, 1e-12);
+  EXPECT_NEAR(f.max_heading_error, 0.1, 1e-12);
+  // A window that starts after the last sample keeps the last sample.
+  EXPECT_EQ(ComputeFootprint(t, x, y, psi, setpoint, 1e9).samples, 1);
+}
+
 }  // namespace
 }  // namespace dptune::sim
