@@ -135,12 +135,15 @@ int InterruptedExitCode() {
 }
 
 void PrintRunSummary(const TuningResult& r, const std::string& output_dir) {
-  std::printf("run %s: %s after %d iterations, %lld evaluations (%lld from the cache), %.2f s\n",
+  // The counters of the README ("Counters"), each counted once.
+  std::printf("run %s: %s after %d iterations, %lld candidate evaluations, %lld episodes "
+              "(%lld from the cache, %lld simulated), %.2f s\n",
               r.run_id.c_str(),
               r.stop_detail.empty() ? std::string(pso::ToString(r.stop_reason)).c_str()
                                     : r.stop_detail.c_str(),
               r.iterations, static_cast<long long>(r.evaluations),
-              static_cast<long long>(r.cache_hits), r.elapsed_s);
+              static_cast<long long>(r.episodes), static_cast<long long>(r.cache_hits),
+              static_cast<long long>(r.episodes - r.cache_hits), r.elapsed_s);
   std::printf("%s %.10g with", r.CostLabel().c_str(), r.best_cost);
   for (size_t i = 0; i < r.names.size() && i < r.best_position.size(); ++i) {
     std::printf(" %s=%.10g", r.names[i].c_str(), r.best_position[i]);

@@ -428,6 +428,35 @@ FinalScores ScoreBaselineAndBest(const RunSetup& setup, const TuningResult& r) {
   return scores;
 }
 
+// The simulation rate of IterationReport::simulated_per_s: measured from the end of the
+// session's first iteration, so that waiting for workers to join does not lower it.
+class SimulationRate {
+ public:
+  /// now: the run's elapsed time; simulated: episodes simulated by this process so far.
+  double Update(double session_start, double now, int64_t simulated) {
+    if (first_end_ < 0.0) {
+      first_end_ = now;
+      first_simulated_ = simulated;
+      return now > session_start ? static_cast<double>(simulated) / (now - session_start) : 0.0;
+    }
+    if (now <= first_end_) return 0.0;
+    return static_cast<double>(simulated - first_simulated_) / (now - first_end_);
+  }
+
+ private:
+  double first_end_ = -1.0;
+  int64_t first_simulated_ = 0;
+};
+
+// Fills the counters of an iteration report (see IterationReport).
+void SetCounters(IterationReport& report, const RunSetup& setup, int64_t evaluations,
+                 int64_t cache_hits) {
+  report.evaluations = evaluations;
+  report.episodes = evaluations * static_cast<int64_t>(setup.scenarios.size());
+  report.cache_hits = cache_hits;
+  report.simulated = report.episodes - cache_hits;
+}
+
 // The final scores, and the best's cost per case into the result (best.json "cases").
 FinalScores FinalizeScores(const RunSetup& setup, TuningResult& result) {
   FinalScores scores = ScoreBaselineAndBest(setup, result);
@@ -760,8 +789,7 @@ IterationReport FinalReport(const TuningResult& result, const RunSetup& setup, i
   report.cost_label = result.CostLabel();
   report.best_position = result.best_position;
   report.names = &setup.names;
-  report.evaluations = result.evaluations;
-  report.cache_hits = result.cache_hits;
+  SetCounters(report, setup, result.evaluations, result.cache_hits);
   report.elapsed_s = result.elapsed_s;
   report.finished = true;
   return report;
@@ -804,6 +832,7 @@ Expected<TuningResult> RunParetoTuning(const RunSetup& setup, Evaluator& inner,
   auto cache_hits = [&] { return counters.hits_before + (setup.cache ? cached.hits() : 0); };
   int64_t& evaluations = counters.evaluations;
   int64_t evaluations_this_session = 0;
+  SimulationRate rate;
   while (!swarm.Done()) {
     if (options.stop_requested != nullptr && options.stop_requested->load()) {
       result.stop_detail = "interrupted";
@@ -855,12 +884,15 @@ Expected<TuningResult> RunParetoTuning(const RunSetup& setup, Evaluator& inner,
       report.cost_label = "front's lowest " + ObjectiveLabel(setup.objectives[0]);
       report.mean_cost = mean;
       report.names = &setup.names;
-      report.evaluations = evaluations;
-      report.cache_hits = cache_hits();
+      SetCounters(report, setup, evaluations, cache_hits());
       report.elapsed_s = now;
       const double session_time = now - counters.elapsed_before;
       report.evaluations_per_s =
           session_time > 0 ? static_cast<double>(evaluations_this_session) / session_time : 0.0;
+      const int64_t simulated_this_session =
+          evaluations_this_session * static_cast<int64_t>(setup.scenarios.size()) -
+          (cache_hits() - counters.hits_before);
+      report.simulated_per_s = rate.Update(counters.elapsed_before, now, simulated_this_session);
       observer->OnIteration(report);
     }
   }
@@ -868,6 +900,7 @@ Expected<TuningResult> RunParetoTuning(const RunSetup& setup, Evaluator& inner,
   result.iterations = swarm.iteration();
   result.evaluations = evaluations;
   result.cache_hits = cache_hits();
+  result.episodes = result.evaluations * static_cast<int64_t>(setup.scenarios.size());
   result.elapsed_s = elapsed();
   result.stop_reason = swarm.Done() ? pso::StopReason::kMaxIterations : pso::StopReason::kNone;
 
@@ -976,6 +1009,7 @@ Expected<TuningResult> RunTuning(const RunSetup& setup, Evaluator& inner,
   // counts continue as if the run had never stopped.)
   int64_t& evaluations = counters.evaluations;
   int64_t evaluations_this_session = 0;
+  SimulationRate rate;
 
   for (;;) {
     result.stop_reason = swarm->CheckStop(elapsed());
@@ -1027,12 +1061,15 @@ Expected<TuningResult> RunTuning(const RunSetup& setup, Evaluator& inner,
       report.mean_cost = record.mean_cost;
       report.best_position = swarm->best_position();
       report.names = &setup.names;
-      report.evaluations = evaluations;
-      report.cache_hits = cache_hits();
+      SetCounters(report, setup, evaluations, cache_hits());
       report.elapsed_s = now;
       const double session_time = now - counters.elapsed_before;
       report.evaluations_per_s =
           session_time > 0 ? static_cast<double>(evaluations_this_session) / session_time : 0.0;
+      const int64_t simulated_this_session =
+          evaluations_this_session * static_cast<int64_t>(setup.scenarios.size()) -
+          (cache_hits() - counters.hits_before);
+      report.simulated_per_s = rate.Update(counters.elapsed_before, now, simulated_this_session);
       observer->OnIteration(report);
     }
   }
@@ -1045,6 +1082,7 @@ Expected<TuningResult> RunTuning(const RunSetup& setup, Evaluator& inner,
   result.iterations = swarm->iteration();
   result.evaluations = evaluations;
   result.cache_hits = cache_hits();
+  result.episodes = result.evaluations * static_cast<int64_t>(setup.scenarios.size());
   result.elapsed_s = elapsed();
   const bool finished = result.stop_reason != pso::StopReason::kNone;
   std::optional<FinalScores> scores;
@@ -1073,10 +1111,10 @@ void ProgressPrinter::OnIteration(const IterationReport& r) {
     gains += item;
   }
   std::fprintf(stderr,
-               "iter %4d/%d  best %.8g  [%s]  evals %" PRId64 "  cache hits %" PRId64
-               "  %.0f evals/s  %.2f s\n",
+               "iter %4d/%d  best %.8g  [%s]  candidates %" PRId64 "  episodes %" PRId64
+               " (%" PRId64 " from the cache)  simulated %.0f/s  %.2f s\n",
                r.iteration, r.max_iterations, r.best_cost, gains.c_str(), r.evaluations,
-               r.cache_hits, r.evaluations_per_s, r.elapsed_s);
+               r.episodes, r.cache_hits, r.simulated_per_s, r.elapsed_s);
 }
 
 }  // namespace dptune

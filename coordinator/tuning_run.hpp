@@ -40,10 +40,18 @@ struct IterationReport {
   double mean_cost = 0.0;
   std::vector<double> best_position;
   const std::vector<std::string>* names = nullptr;
-  int64_t evaluations = 0;
+  // The counters (README, "Counters"): candidate evaluations (candidates scored, each once);
+  // episodes (candidate evaluations x cases); cache hits (episodes the cache answered); episodes
+  // simulated (episodes - cache hits).
+  int64_t evaluations = 0;  ///< candidate evaluations
+  int64_t episodes = 0;
   int64_t cache_hits = 0;
+  int64_t simulated = 0;
   double elapsed_s = 0.0;
-  double evaluations_per_s = 0.0;
+  double evaluations_per_s = 0.0;  ///< candidate evaluations per second of this process
+  /// Episodes simulated per second since this process's first iteration ended (the first
+  /// iteration alone until then): waiting for workers before the first results is not counted.
+  double simulated_per_s = 0.0;
   bool finished = false;
 };
 
@@ -54,7 +62,8 @@ struct TuningResult {
   std::vector<std::string> names;
   int iterations = 0;
   int64_t evaluations = 0;  ///< candidate evaluations (cache hits included)
-  int64_t cache_hits = 0;
+  int64_t episodes = 0;     ///< candidate evaluations x cases
+  int64_t cache_hits = 0;   ///< episodes the cache answered
   pso::StopReason stop_reason = pso::StopReason::kNone;
   std::string stop_detail;  ///< e.g. "interrupted" when stopped by a signal
   uint64_t seed = 0;

@@ -87,13 +87,13 @@ std::string TerminalProgress::StatusLine(const IterationReport& r) {
     first_elapsed_s_ = r.elapsed_s;
   }
   // The closing report carries no rate: keep showing the last one.
-  const double rate = r.finished && r.evaluations_per_s == 0.0 ? last_rate_ : r.evaluations_per_s;
+  const double rate = r.finished && r.simulated_per_s == 0.0 ? last_rate_ : r.simulated_per_s;
   last_rate_ = rate;
   char buf[512];
   const std::optional<double> eta = EtaSeconds(r);
   const std::string eta_text = r.finished ? "done" : (eta ? "\u2264 " + FormatDuration(*eta) : "?");
   std::snprintf(buf, sizeof buf,
-                "iter %d/%d \u2502 %s %.8g \u2502 %.0f evals/s \u2502 %s %d \u2502 %s \u2502 "
+                "iter %d/%d \u2502 %s %.8g \u2502 simulated %.0f/s \u2502 %s %d \u2502 %s \u2502 "
                 "ETA %s",
                 r.iteration, r.max_iterations, r.cost_label.c_str(), r.best_cost, rate,
                 options_.workers_label.c_str(), WorkersAlive(), FormatDuration(r.elapsed_s).c_str(),
@@ -126,10 +126,11 @@ void TerminalProgress::OnIteration(const IterationReport& r) {
     const std::optional<double> eta = EtaSeconds(r);
     const std::string eta_text = eta ? "\u2264 " + FormatDuration(*eta) : "?";
     std::fprintf(options_.out,
-                 "iter %4d/%d  %s %.8g%s  evals %" PRId64 "  cache hits %" PRId64
-                 "  %.0f evals/s  %s %d  %.2f s  ETA %s\n",
+                 "iter %4d/%d  %s %.8g%s  candidates %" PRId64 "  episodes %" PRId64
+                 " (%" PRId64 " from the cache)  simulated %.0f/s  %s %d  %.2f s  ETA %s\n",
                  r.iteration, r.max_iterations, r.cost_label.c_str(), r.best_cost, gains.c_str(),
-                 r.evaluations, r.cache_hits, r.evaluations_per_s, options_.workers_label.c_str(),
+                 r.evaluations, r.episodes, r.cache_hits, r.simulated_per_s,
+                 options_.workers_label.c_str(),
                  WorkersAlive(), r.elapsed_s, eta_text.c_str());
     std::fflush(options_.out);
     return;

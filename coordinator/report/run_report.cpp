@@ -654,8 +654,11 @@ std::string RunReport(Context& ctx, const json& best, const std::string& best_pr
                 max_iterations > 0 ? "of at most " + std::to_string(max_iterations) : "",
                 "card-iterations"));
   page.Raw(Card("stop reason", stop, "state: " + TextAt(best, "state", "?"), "card-stop"));
-  page.Raw(Card("evaluations", TextAt(best, "evaluations", "?"),
-                TextAt(best, "cache_hits", "?") + " from the cache", "card-evaluations"));
+  // The README's counters: candidate evaluations; episodes (x cases), from the cache, simulated.
+  page.Raw(Card("candidate evaluations", TextAt(best, "evaluations", "?"),
+                TextAt(best, "episodes", "?") + " episodes: " + TextAt(best, "cache_hits", "?") +
+                    " from the cache, " + TextAt(best, "simulated", "?") + " simulated",
+                "card-evaluations"));
   const auto elapsed = NumberAt(best, "/elapsed_s"_json_pointer);
   page.Raw(Card("elapsed", elapsed ? Format("%.2f s", *elapsed) : "n/a",
                 TextAt(best, "evaluator"), "card-elapsed"));
@@ -849,8 +852,9 @@ std::string RunReport(Context& ctx, const json& best, const std::string& best_pr
       {"run_id", "run id"},         {"state", "state"},
       {"controller", "controller"}, {"stop_reason", "stop reason"},
       {"stop_detail", "stop detail"}, {"seed", "seed"},
-      {"iterations", "iterations"}, {"evaluations", "evaluations"},
-      {"cache_hits", "cache hits"}, {"simulated", "episodes simulated"},
+      {"iterations", "iterations"}, {"evaluations", "candidate evaluations"},
+      {"episodes", "episodes"},     {"cache_hits", "cache hits (episodes)"},
+      {"simulated", "episodes simulated"},
       {"evaluator", "evaluator / workers"}, {"elapsed_s", "elapsed [s]"},
       {"cost", "best cost (ISE)"},  {"config_hash", "config hash"}};
   std::set<std::string> shown = {"gains"};

@@ -98,6 +98,15 @@ TEST(RunCliTest, PaperRunWritesTheResultsDirectory) {
   EXPECT_EQ(best["stop_reason"], "stall");
   EXPECT_EQ(best["seed"], 3);
   EXPECT_GT(best["cache_hits"].get<int>(), 0);
+  // One vocabulary, each counter once (issue 13, item 10): the summary says what best.json says.
+  const int64_t episodes = best["episodes"], hits = best["cache_hits"];
+  EXPECT_EQ(episodes, best["evaluations"].get<int64_t>()) << "one case: an episode per candidate";
+  EXPECT_EQ(best["simulated"].get<int64_t>(), episodes - hits);
+  EXPECT_THAT(r.out, HasSubstr(std::to_string(best["evaluations"].get<int64_t>()) +
+                               " candidate evaluations, " + std::to_string(episodes) +
+                               " episodes (" + std::to_string(hits) + " from the cache, " +
+                               std::to_string(episodes - hits) + " simulated)"));
+  EXPECT_THAT(r.err, HasSubstr(" from the cache)  simulated "));
   for (const char* f : {"history.csv", "evaluations.csv", "checkpoint.pb", "metrics.json",
                         "config.textproto", "trajectory_best.csv", "trajectory_baseline.csv"}) {
     EXPECT_TRUE(fs::exists(dir + "/out/" + f)) << f;

@@ -42,6 +42,9 @@ IterationReport Report(int iteration, double elapsed, bool finished = false) {
   r.cache_hits = 3 * iteration;
   r.elapsed_s = elapsed;
   r.evaluations_per_s = 30 * iteration / elapsed;
+  r.episodes = r.evaluations;
+  r.simulated = r.episodes - r.cache_hits;
+  r.simulated_per_s = 27 * iteration / elapsed;
   r.finished = finished;
   return r;
 }
@@ -62,7 +65,7 @@ TEST(TerminalProgressTest, TerminalRewritesOneLineInPlace) {
   EXPECT_THAT(live, HasSubstr("iter 3/100"));
   EXPECT_THAT(live, HasSubstr("best 1003.2849"));
   EXPECT_THAT(live, HasSubstr("threads 4"));
-  EXPECT_THAT(live, HasSubstr("15 evals/s"));
+  EXPECT_THAT(live, HasSubstr("simulated 14/s")) << "27 x 3 / 6 = 13.5: episodes simulated";
   EXPECT_THAT(live, HasSubstr("ETA \u2264 3 min 14 s")) << "97 iterations at 2 s";
   p.OnIteration(Report(3, 6.0, /*finished=*/true));
   const std::string done = c.Text();
