@@ -5,6 +5,7 @@
 #include <memory>
 #include <optional>
 #include <set>
+#include <string>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -33,6 +34,49 @@ struct StatusCommandOptions {
   SecurityOptions security;
 };
 
+// What an operator asks of a run (issue 13, item 2), from its RunStatus: rates over the run's
+// elapsed time, the counters of the README ("Counters"), an ETA to max_iterations at the pace so
+// far (an upper bound: the stall rule usually stops sooner).
+struct RunView {
+  uint64_t simulated = 0;
+  double simulated_per_s = 0.0;
+  double cache_hits_per_s = 0.0;
+  std::optional<double> eta_s;
+  std::string gains;  ///< "kq1=10 kq2=..." or ""
+};
+
+RunView ViewOf(const messages::RunStatusMessage& r) {
+  RunView v;
+  v.simulated = r.episodes >= r.cache_hits ? r.episodes - r.cache_hits : 0;
+  if (r.elapsed_s > 0.0) {
+    v.simulated_per_s = static_cast<double>(v.simulated) / r.elapsed_s;
+    v.cache_hits_per_s = static_cast<double>(r.cache_hits) / r.elapsed_s;
+  }
+  const bool going = r.state == messages::RunState::kRunning;
+  if (going && r.iteration > 0 && r.max_iterations >= r.iteration) {
+    v.eta_s = r.elapsed_s / r.iteration * (r.max_iterations - r.iteration);
+  }
+  for (size_t i = 0; i < r.gain_names.size() && i < r.best_gains.size(); ++i) {
+    char item[64];
+    std::snprintf(item, sizeof item, "%s%s=%.6g", i ? " " : "", r.gain_names[i].c_str(),
+                  r.best_gains[i]);
+    v.gains += item;
+  }
+  return v;
+}
+
+std::string Duration(double s) {
+  char buffer[32];
+  if (s < 120) {
+    std::snprintf(buffer, sizeof buffer, "%.1f s", s);
+  } else if (s < 7200) {
+    std::snprintf(buffer, sizeof buffer, "%.0f min", s / 60);
+  } else {
+    std::snprintf(buffer, sizeof buffer, "%.1f h", s / 3600);
+  }
+  return buffer;
+}
+
 int RunStatusCommand(const StatusCommandOptions& o) {
   auto participant = CreateQueryParticipant(o.domain, o.security);
   if (!participant.ok()) return Fail(participant.status());
@@ -42,14 +86,32 @@ int RunStatusCommand(const StatusCommandOptions& o) {
     nlohmann::json j;
     j["runs"] = nlohmann::json::array();
     for (const messages::RunStatusMessage& r : snapshot->runs) {
+      const RunView v = ViewOf(r);
+      nlohmann::json gains = nlohmann::json::object();
+      for (size_t i = 0; i < r.gain_names.size() && i < r.best_gains.size(); ++i) {
+        gains[r.gain_names[i]] = r.best_gains[i];
+      }
       j["runs"].push_back({{"run_id", r.run_id},
                            {"iteration", r.iteration},
                            {"max_iterations", r.max_iterations},
                            {"best_cost", std::isfinite(r.best_cost) ? nlohmann::json(r.best_cost)
                                                                     : nlohmann::json(nullptr)},
+                           {"best_gains", gains},
                            {"state", messages::ToString(r.state)},
+                           {"stop_reason", r.stop_reason},
                            {"evaluations", r.evaluations},
-                           {"workers_alive", r.workers_alive}});
+                           {"episodes", r.episodes},
+                           {"cache_hits", r.cache_hits},
+                           {"simulated", v.simulated},
+                           {"elapsed_s", r.elapsed_s},
+                           {"simulated_per_s", v.simulated_per_s},
+                           {"cache_hits_per_s", v.cache_hits_per_s},
+                           {"eta_s", v.eta_s ? nlohmann::json(*v.eta_s) : nlohmann::json()},
+                           {"workers_alive", r.workers_alive},
+                           {"results_dir", r.results_dir},
+                           {"host", r.host},
+                           {"pid", r.pid},
+                           {"seed", r.seed}});
     }
     if (snapshot->workers_not_permitted) j["workers_not_permitted"] = true;
     j["workers"] = nlohmann::json::array();
@@ -59,7 +121,9 @@ int RunStatusCommand(const StatusCommandOptions& o) {
                               {"pid", w.pid},
                               {"threads", w.threads},
                               {"slots", w.slots},
-                              {"busy", w.busy},
+                              {"busy", w.busy},  // jobs in hand (queued and running)
+                              {"in_hand", w.busy},
+                              {"running", std::min(w.busy, w.threads)},
                               {"jobs_done", w.jobs_done},
                               {"tasks_done", w.jobs_done},  // its protocol-1 name, kept for scripts
                               {"state", messages::ToString(w.state)}});
@@ -69,14 +133,30 @@ int RunStatusCommand(const StatusCommandOptions& o) {
   }
   std::printf("runs on domain %d: %zu\n", o.domain, snapshot->runs.size());
   if (!snapshot->runs.empty()) {
-    std::printf("  %-28s %11s %18s %-9s %11s\n", "ID", "ITERATION", "BEST", "STATE", "EVALS");
+    std::printf("  %-24s %13s %14s %-11s %9s %11s %9s %10s %7s\n", "ID", "ITERATION", "BEST",
+                "STATE", "ELAPSED", "SIMULATED/S", "CACHED/S", "ETA", "WORKERS");
   }
   for (const messages::RunStatusMessage& r : snapshot->runs) {
-    char iteration[32];
+    const RunView v = ViewOf(r);
+    char iteration[32], best[32];
     std::snprintf(iteration, sizeof iteration, "%u/%u", r.iteration, r.max_iterations);
-    std::printf("  %-28s %11s %18.10g %-9s %11llu\n", r.run_id.c_str(), iteration, r.best_cost,
-                std::string(messages::ToString(r.state)).c_str(),
-                static_cast<unsigned long long>(r.evaluations));
+    if (std::isfinite(r.best_cost)) {
+      std::snprintf(best, sizeof best, "%.10g", r.best_cost);
+    } else {
+      std::snprintf(best, sizeof best, "n/a");
+    }
+    std::printf("  %-24s %13s %14s %-11s %9s %11.0f %9.0f %10s %7u\n", r.run_id.c_str(), iteration,
+                best, std::string(messages::ToString(r.state)).c_str(),
+                Duration(r.elapsed_s).c_str(), v.simulated_per_s, v.cache_hits_per_s,
+                v.eta_s ? ("\u2264 " + Duration(*v.eta_s)).c_str() : "-", r.workers_alive);
+    if (!v.gains.empty()) std::printf("    best gains: %s\n", v.gains.c_str());
+    std::printf("    %llu candidate evaluations, %llu episodes (%llu from the cache, %llu "
+                "simulated); results in %s (coordinator pid %d on %s)\n",
+                static_cast<unsigned long long>(r.evaluations),
+                static_cast<unsigned long long>(r.episodes),
+                static_cast<unsigned long long>(r.cache_hits),
+                static_cast<unsigned long long>(v.simulated), r.results_dir.c_str(), r.pid,
+                r.host.c_str());
   }
   if (snapshot->workers_not_permitted) {
     std::printf("workers on domain %d: not readable with identity %s (its grant has RunStatus "
@@ -86,12 +166,15 @@ int RunStatusCommand(const StatusCommandOptions& o) {
   }
   std::printf("workers on domain %d: %zu\n", o.domain, snapshot->workers.size());
   if (!snapshot->workers.empty()) {
-    std::printf("  %-28s %-20s %5s %5s %10s %-8s\n", "NAME", "HOST", "SLOTS", "BUSY", "DONE",
-                "STATE");
+    // RUNNING: episodes on its threads now; IN HAND: jobs it holds, queued and running (at
+    // most SLOTS unless a coordinator overcommits).
+    std::printf("  %-28s %-20s %7s %7s %5s %7s %10s %-8s\n", "NAME", "HOST", "THREADS", "RUNNING",
+                "SLOTS", "IN HAND", "DONE", "STATE");
   }
   for (const messages::WorkerStatusMessage& w : snapshot->workers) {
-    std::printf("  %-28s %-20s %5u %5u %10llu %-8s\n", w.worker_id.c_str(), w.host.c_str(),
-                w.slots, w.busy, static_cast<unsigned long long>(w.jobs_done),
+    std::printf("  %-28s %-20s %7u %7u %5u %7u %10llu %-8s\n", w.worker_id.c_str(),
+                w.host.c_str(), w.threads, std::min(w.busy, w.threads), w.slots, w.busy,
+                static_cast<unsigned long long>(w.jobs_done),
                 std::string(messages::ToString(w.state)).c_str());
   }
   return 0;

@@ -189,6 +189,13 @@ TEST_F(DdsServiceTest, ARunIsWatchableFromAnotherShellAndAPrivateOneIsNot) {
   const CliResult best = RunDptune("best --json --run-id " + open_id);
   const CliResult best_hidden = RunDptune("best --timeout 1 --run-id " + private_id);
   ::setenv("CYCLONEDDS_URI", dds::LoopbackConfigXml(tag_).c_str(), 1);
+  // A coordinator that waits for workers has no best yet: "n/a", not "inf" (issue 13, item 2).
+  Child& waiting = StartCoordinator("waiting-" + pid, "", Path("waiting"), 3);
+  std::string waiting_text;
+  for (int i = 0; i < 50 && waiting_text.find("waiting-" + pid) == std::string::npos; ++i) {
+    waiting_text = RunDptune("status --timeout 1").out;
+  }
+  waiting.Signal(SIGTERM);
   open.Signal(SIGINT);
   closed.Signal(SIGINT);
   EXPECT_EQ(open.Wait(kRunPatience), 130) << open.Err();
@@ -203,6 +210,29 @@ TEST_F(DdsServiceTest, ARunIsWatchableFromAnotherShellAndAPrivateOneIsNot) {
   EXPECT_EQ(runs.count(private_id), 0u) << status.out;
   EXPECT_EQ(workers.count("local-" + std::to_string(open.pid()) + "-0"), 1u) << status.out;
   EXPECT_EQ(workers.count("local-" + std::to_string(closed.pid()) + "-0"), 0u) << status.out;
+  // What an operator needs of the run (issue 13, item 2), each counter once.
+  for (const auto& r : j["runs"]) {
+    if (r["run_id"] != open_id) continue;
+    EXPECT_EQ(r["state"], "running");
+    EXPECT_GT(r["elapsed_s"].get<double>(), 0.0);
+    EXPECT_EQ(r["episodes"], r["evaluations"]) << "one case";
+    EXPECT_EQ(r["simulated"].get<int64_t>(),
+              r["episodes"].get<int64_t>() - r["cache_hits"].get<int64_t>());
+    EXPECT_GT(r["simulated_per_s"].get<double>(), 0.0);
+    EXPECT_TRUE(r["eta_s"].is_number()) << r.dump();
+    EXPECT_EQ(r["best_gains"].size(), 3u) << r.dump();
+    EXPECT_EQ(r["results_dir"], fs::absolute(out).string());
+    EXPECT_EQ(r["workers_alive"], 1);
+  }
+  for (const auto& w : j["workers"]) {
+    EXPECT_LE(w["running"].get<int>(), w["threads"].get<int>()) << w.dump();
+    EXPECT_EQ(w["in_hand"], w["busy"]) << w.dump();
+  }
+  EXPECT_NE(waiting_text.find("waiting-" + pid), std::string::npos) << waiting_text;
+  const size_t row = waiting_text.find("waiting-" + pid);
+  EXPECT_NE(waiting_text.substr(row, waiting_text.find('\n', row) - row).find(" n/a "),
+            std::string::npos)
+      << waiting_text;
   ASSERT_EQ(best.exit_code, 0) << best.err;
   EXPECT_EQ(nlohmann::json::parse(best.out)["run_id"], open_id) << best.out;
   EXPECT_NE(best_hidden.exit_code, 0) << best_hidden.out;
