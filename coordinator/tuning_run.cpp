@@ -477,6 +477,7 @@ sim::Trajectory Thin(const sim::Trajectory& in) {
     out.tau.push_back(in.tau[i]);
     out.z3.push_back(in.z3[i]);
     if (i < in.tau_commanded.size()) out.tau_commanded.push_back(in.tau_commanded[i]);
+    if (i < in.disturbance.size()) out.disturbance.push_back(in.disturbance[i]);
   }
   return out;
 }

@@ -40,7 +40,13 @@ EpisodeSummary SimulateWithMetrics(const sim::EpisodeSpec& spec) {
   sim::EpisodeOptions options;
   options.record_trajectory = true;
   summary.result = sim::RunEpisode(spec, options);
-  const sim::Trajectory& tr = summary.result.trajectory;
+  sim::Trajectory& recorded = summary.result.trajectory;
+  recorded.disturbance.reserve(recorded.t.size());
+  for (double t : recorded.t) {
+    recorded.disturbance.push_back(spec.disturbance.empty() ? sim::Vec3::Zero()
+                                                             : spec.disturbance.At(t));
+  }
+  const sim::Trajectory& tr = recorded;
   if (tr.t.size() >= 2) {
     std::array<std::vector<double>, 3> q;
     const double setpoint[3] = {spec.scenario.setpoint[0], spec.scenario.setpoint[1],
@@ -196,8 +202,10 @@ std::string SummaryToText(const EpisodeSummary& summary) {
 Status WriteTrajectoryCsv(const std::string& path, const sim::Trajectory& tr) {
   // The commanded force only exists (and gets its columns) when thruster limits are configured.
   const bool commanded = !tr.tau_commanded.empty() && tr.tau_commanded.size() == tr.t.size();
+  const bool disturbance = tr.disturbance.size() == tr.t.size() && !tr.t.empty();
   std::string text = "t,q1,q2,q3,p1,p2,p3,tau1,tau2,tau3,z3_1,z3_2,z3_3";
-  text += commanded ? ",tau_cmd1,tau_cmd2,tau_cmd3\n" : "\n";
+  if (commanded) text += ",tau_cmd1,tau_cmd2,tau_cmd3";
+  text += disturbance ? ",b1,b2,b3\n" : "\n";
   text.reserve(tr.t.size() * (commanded ? 250 : 200));
   char line[512];
   for (size_t i = 0; i < tr.t.size(); ++i) {
@@ -208,6 +216,10 @@ Status WriteTrajectoryCsv(const std::string& path, const sim::Trajectory& tr) {
     if (commanded) {
       n += std::snprintf(line + n, sizeof line - static_cast<size_t>(n), ",%.9g,%.9g,%.9g",
                          tr.tau_commanded[i].x(), tr.tau_commanded[i].y(), tr.tau_commanded[i].z());
+    }
+    if (disturbance) {
+      n += std::snprintf(line + n, sizeof line - static_cast<size_t>(n), ",%.9g,%.9g,%.9g",
+                         tr.disturbance[i].x(), tr.disturbance[i].y(), tr.disturbance[i].z());
     }
     line[n++] = '\n';
     text.append(line, static_cast<size_t>(n));

@@ -41,7 +41,8 @@ nlohmann::json SummaryToJson(const EpisodeSummary& summary);
 std::string SummaryToText(const EpisodeSummary& summary);
 
 /// trajectory.csv: t, q1..q3, p1..p3, tau1..tau3 (applied), z3_1..z3_3 with a header, then
-/// tau_cmd1..tau_cmd3 (the controller's output) when thruster limits are configured.
+/// tau_cmd1..tau_cmd3 (the controller's output) when thruster limits are configured, then
+/// b1..b3 (the disturbance, earth frame) when the trajectory holds it.
 Status WriteTrajectoryCsv(const std::string& path, const sim::Trajectory& trajectory);
 
 /// The controller's display name; the original controller is marked as a reconstruction.

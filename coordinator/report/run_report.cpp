@@ -32,6 +32,8 @@ struct Trajectory {
   std::vector<double> t;
   std::array<std::vector<double>, 3> q;
   std::array<std::vector<double>, 3> tau;
+  std::array<std::vector<double>, 3> tau_cmd;  ///< empty: no thruster limits (no columns)
+  std::array<std::vector<double>, 3> b;        ///< empty: a file written before b(t) was
 };
 
 /// One episode as the report shows it.
@@ -140,6 +142,11 @@ std::optional<Trajectory> ReadTrajectory(const fs::path& path, std::string& why)
   for (size_t i = 0; i < 3; ++i) {
     if (!column("q" + std::to_string(i + 1), tr.q[i])) return std::nullopt;
     if (!column("tau" + std::to_string(i + 1), tr.tau[i])) return std::nullopt;
+  }
+  // Optional columns: the commanded force (thruster limits) and b(t).
+  for (size_t i = 0; i < 3; ++i) {
+    if (auto c = table->Numbers("tau_cmd" + std::to_string(i + 1)); c.ok()) tr.tau_cmd[i] = *c;
+    if (auto c = table->Numbers("b" + std::to_string(i + 1)); c.ok()) tr.b[i] = *c;
   }
   if (tr.t.empty()) {
     why = path.filename().string() + " has no rows";
@@ -287,6 +294,37 @@ double EpisodesViewEnd(const std::vector<EpisodeView>& episodes,
   return end;
 }
 
+/// The start times of the disturbance's phases after the first (its step changes).
+std::vector<double> PhaseChanges(const Context& ctx) {
+  std::vector<double> starts;
+  if (!ctx.spec) return starts;
+  for (size_t k = 1; k < ctx.spec->disturbance.phases.size(); ++k) {
+    starts.push_back(ctx.spec->disturbance.phases[k].start_time_s);
+  }
+  return starts;
+}
+
+/// A time window that also shows what follows the last phase change (issue 13, item 9: a change
+/// at 1200 s must not fall beyond a window cut at 600 s): up to 10 % of the episode, at least
+/// 60 s, past it.
+double CoverPhases(const Context& ctx, const std::vector<EpisodeView>& episodes, double t_view) {
+  const std::vector<double> starts = PhaseChanges(ctx);
+  if (starts.empty()) return t_view;
+  double t_end = 0.0;
+  for (const EpisodeView& e : episodes) {
+    if (e.trajectory) t_end = std::max(t_end, e.trajectory->t.back());
+  }
+  const double wanted = starts.back() + std::max(60.0, 0.1 * t_end);
+  return std::max(t_view, std::min(t_end, wanted));
+}
+
+void MarkPhases(const Context& ctx, SvgChart& chart) {
+  const std::vector<double> starts = PhaseChanges(ctx);
+  for (size_t k = 0; k < starts.size(); ++k) {
+    chart.AddVerticalLine({starts[k], "phase " + std::to_string(k + 2)});
+  }
+}
+
 /// The figure of q_{axis+1} over time for the episodes (with the set-point); `size` gives its
 /// width and height. any: some episode has a trajectory (otherwise the figure says why none).
 std::string PositionFigure(Context& ctx, const std::vector<EpisodeView>& episodes, size_t axis,
@@ -299,15 +337,59 @@ std::string PositionFigure(Context& ctx, const std::vector<EpisodeView>& episode
   o.title = caption + " over time";
   o.x.label = "t [s]";
   o.y.label = std::string(kAxisNames[axis]) + " [" + kAxisUnits[axis] + "]";
-  const double t_view = EpisodesViewEnd(episodes, PickQ, axis);
+  const double t_view = CoverPhases(ctx, episodes, EpisodesViewEnd(episodes, PickQ, axis));
   o.x.min = 0.0;
   o.x.max = t_view;
   SvgChart chart(o);
   const std::string note = AddTimeSeries(chart, episodes, key, t_view, PickQ, axis);
+  MarkPhases(ctx, chart);
   if (ctx.spec) {
     chart.AddReferenceLine({ctx.spec->scenario.setpoint[static_cast<int>(axis)], "set-point"});
   }
   return Figure(EscapeXml(caption) + note + MissingNote(episodes), Emit(ctx, chart, o.id));
+}
+
+/// b(t), the environmental load (issue 13, item 9); it does not depend on the gains, so one
+/// episode's columns are drawn. Nothing when b is zero throughout (calm water).
+void DisturbanceChart(HtmlPage& page, Context& ctx, const std::vector<EpisodeView>& episodes) {
+  const EpisodeView* from = nullptr;
+  for (const EpisodeView& e : episodes) {
+    if (e.trajectory && !e.trajectory->b[0].empty()) from = &e;
+  }
+  if (from == nullptr) return;
+  const Trajectory& tr = *from->trajectory;
+  bool loaded = false;
+  for (const auto& column : tr.b) {
+    for (double v : column) loaded = loaded || v != 0.0;
+  }
+  if (!loaded) return;
+  page.Raw("<h2>Disturbance b(t) <span class=\"ref\">earth frame, the environmental load on the "
+           "vessel (paper Eq. 1), the same for every gain set</span></h2>\n");
+  ChartOptions o;
+  o.id = "chart-disturbance";
+  o.title = "The disturbance b(t) over time";
+  o.x.label = "t [s]";
+  o.y.label = "b [model units]";
+  o.width = 1180;
+  o.height = 300;
+  o.x.min = 0.0;
+  o.x.max = tr.t.back();
+  SvgChart chart(o);
+  const char* names[3] = {"b1 (x force)", "b2 (y force)", "b3 (yaw moment)"};
+  for (size_t i = 0; i < 3; ++i) {
+    Series s;
+    s.name = names[i];
+    s.x = tr.t;
+    s.y = tr.b[i];
+    s.colour = static_cast<int>(i) + 2;
+    s.thinning = Thinning::kMinMax;
+    s.source = from->trajectory_file;
+    s.columns = "t,b" + std::to_string(i + 1);
+    chart.AddSeries(std::move(s));
+  }
+  MarkPhases(ctx, chart);
+  page.Raw(Figure("b(t) = (b<sub>1</sub>, b<sub>2</sub>, b<sub>3</sub>)", Emit(ctx, chart, o.id),
+                  "wide"));
 }
 
 void TimeHistoryCharts(HtmlPage& page, Context& ctx, const std::vector<EpisodeView>& episodes,
@@ -381,11 +463,35 @@ void TimeHistoryCharts(HtmlPage& page, Context& ctx, const std::vector<EpisodeVi
     o.y.label = "\u03c4" + std::to_string(i + 1) + " [model units]";
     o.width = 400;
     o.height = 300;
-    const double t_view = EpisodesViewEnd(episodes, PickTau, i);
+    const double t_view = CoverPhases(ctx, episodes, EpisodesViewEnd(episodes, PickTau, i));
     o.x.min = 0.0;
     o.x.max = t_view;
     SvgChart chart(o);
     const std::string note = AddTimeSeries(chart, episodes, key, t_view, PickTau, i);
+    // Thruster limits (issue 13, item 9): the limit, and what the controller asked for where it
+    // differs from what the thrusters gave (the last episode's: the best or the compared one).
+    const double limit = ctx.spec ? ctx.spec->thrusters.max_force[static_cast<int>(i)] : 0.0;
+    if (limit > 0.0) {
+      chart.AddReferenceLine({limit, "thruster limit"});
+      chart.AddReferenceLine({-limit, ""});
+      for (auto e = episodes.rbegin(); e != episodes.rend(); ++e) {
+        if (!e->trajectory || e->trajectory->tau_cmd[i].empty()) continue;
+        const Trajectory& tr = *e->trajectory;
+        const size_t n = RowsUpTo(tr.t, t_view);
+        Series s;
+        s.name = e->label + " commanded";
+        s.x.assign(tr.t.begin(), tr.t.begin() + static_cast<long>(n));
+        s.y.assign(tr.tau_cmd[i].begin(), tr.tau_cmd[i].begin() + static_cast<long>(n));
+        s.colour = 2;
+        s.dashed = true;
+        s.thinning = Thinning::kMinMax;
+        s.source = e->trajectory_file;
+        s.columns = "t,tau_cmd" + std::to_string(i + 1);
+        chart.AddSeries(std::move(s));
+        break;
+      }
+    }
+    MarkPhases(ctx, chart);
     page.Raw(Figure(EscapeXml(caption) + note + MissingNote(episodes), Emit(ctx, chart, o.id)));
   }
   page.Raw("</div>\n<p class=\"subtitle\">\u03c4 = (\u03c4<sub>1</sub>, \u03c4<sub>2</sub>, "
@@ -394,6 +500,7 @@ void TimeHistoryCharts(HtmlPage& page, Context& ctx, const std::vector<EpisodeVi
            "series are thinned to the lowest and highest value of each pixel column, so no peak "
            "is lost; the effort \u222b\u03c4<sup>T</sup>\u03c4 dt is in the step-metrics table."
            "</p>\n");
+  DisturbanceChart(page, ctx, episodes);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -475,6 +475,20 @@ std::string SvgChart::Render() const {
          " stroke-dasharray=\"2 3\"/>\n";
   }
 
+  // Vertical lines (within the x range), labelled at the top.
+  for (const VerticalLine& v : vertical_lines_) {
+    if (!Usable(v.x, f.x.scale) || v.x < f.x.lo || v.x > f.x.hi) continue;
+    const std::string px = Fmt(f.x.Map(v.x));
+    o += "<line class=\"vertical\" x1=\"" + px + "\" y1=\"" + Fmt(f.top) + "\" x2=\"" + px +
+         "\" y2=\"" + Fmt(f.bottom) + "\" stroke=\"#7b8794\" stroke-width=\"1\"" +
+         " stroke-dasharray=\"4 3\"/>\n";
+    if (!v.label.empty()) {
+      o += "<text class=\"vertical-label\" x=\"" + Fmt(f.x.Map(v.x) + 3) + "\" y=\"" +
+           Fmt(f.top + 11) + "\" font-size=\"10\" fill=\"#52606d\">" + EscapeXml(v.label) +
+           "</text>\n";
+    }
+  }
+
   // Data.
   o += "<g class=\"data\" clip-path=\"url(#" + EscapeXml(id) + "-clip)\">\n";
   for (const Series& s : series_) {

@@ -80,6 +80,12 @@ struct ReferenceLine {
   std::string label;
 };
 
+/// A dashed vertical line across the plot with a label at its top, e.g. a disturbance phase change.
+struct VerticalLine {
+  double x = 0.0;
+  std::string label;
+};
+
 struct ChartOptions {
   std::string id;     ///< the svg element's id; also the key of the chart in the report's data
   std::string title;  ///< accessible title (<title>); the visible caption belongs to the page
@@ -103,6 +109,7 @@ class SvgChart {
   void AddSeries(Series series);
   void AddMarker(Marker marker) { markers_.push_back(std::move(marker)); }
   void AddReferenceLine(ReferenceLine line) { reference_lines_.push_back(std::move(line)); }
+  void AddVerticalLine(VerticalLine line) { vertical_lines_.push_back(std::move(line)); }
 
   /// The <svg> element.
   std::string Render() const;
@@ -124,6 +131,7 @@ class SvgChart {
   std::vector<Series> series_;
   std::vector<Marker> markers_;
   std::vector<ReferenceLine> reference_lines_;
+  std::vector<VerticalLine> vertical_lines_;
 };
 
 /// Indices of the points a Thinning keeps (in order; first and last always kept). `buckets` is

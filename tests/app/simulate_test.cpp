@@ -52,7 +52,7 @@ TEST(SimulateCliTest, OutputDirectoryHoldsTrajectoryAndMetrics) {
   std::string header, first;
   std::getline(csv, header);
   std::getline(csv, first);
-  EXPECT_EQ(header, "t,q1,q2,q3,p1,p2,p3,tau1,tau2,tau3,z3_1,z3_2,z3_3");
+  EXPECT_EQ(header, "t,q1,q2,q3,p1,p2,p3,tau1,tau2,tau3,z3_1,z3_2,z3_3,b1,b2,b3");
   EXPECT_THAT(first, ::testing::StartsWith("0.00,-10,-10,4,0,0,0,"));
   int rows = 1;
   for (std::string line; std::getline(csv, line);) ++rows;

@@ -213,6 +213,19 @@ optimizer { swarm_size: 6 max_iterations: 3 }
     EXPECT_EQ(series.at(id), 2) << id << ": baseline and best";
   }
   EXPECT_THAT(dom.out, ::testing::HasSubstr("id=\"cases\""));
+
+  // Issue 13, item 9: a scenario whose sea state changes draws b(t) with its phase change.
+  const std::string s53 = work_ + "/s53";
+  const CliResult simulate = RunDptune("simulate -o " + s53 + " -c " DPTUNE_SOURCE_DIR
+                                       "/configs/section53-scenario2.textproto");
+  ASSERT_EQ(simulate.exit_code, 0) << simulate.err;
+  const BrowserResult loaded = RunChromium(s53 + "/report.html", "--dump-dom", work_);
+  ASSERT_EQ(loaded.exit_code, 0) << loaded.err;
+  EXPECT_THAT(ConsoleMessages(loaded.err), ::testing::IsEmpty()) << loaded.err;
+  const std::map<std::string, int> drawn = SeriesPerChart(loaded.out);
+  ASSERT_TRUE(drawn.count("chart-disturbance")) << "b(t) is not in the loaded page";
+  EXPECT_EQ(drawn.at("chart-disturbance"), 3);
+  EXPECT_THAT(loaded.out, ::testing::HasSubstr("phase 2"));
 }
 
 }  // namespace

@@ -398,6 +398,40 @@ optimizer { swarm_size: 8 max_iterations: 4 seed: 3 }
   fs::remove_all(dir);
 }
 
+// Issue 13, item 9: the window shows every disturbance phase change (marked), b(t) is drawn, and
+// so are the thruster limits with what the controller commanded (its own trajectory columns).
+TEST(SimulateReportTest, PhasesTheDisturbanceAndThrusterLimitsAreDrawn) {
+  const std::string dir = FreshDir("report-phases");
+  const CliResult r = RunDptune("simulate -o " + dir + "/s53 -c " DPTUNE_SOURCE_DIR
+                                "/configs/section53-scenario2.textproto");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const ParsedReport s53 = ReadReport(dir + "/s53/report.html");
+  ExpectChartsMatchFiles(s53, dir + "/s53");
+  for (const char* id : {"chart-q1", "chart-q2", "chart-q3", "chart-tau1"}) {
+    const json& chart = s53.data.at("charts").at(id);
+    EXPECT_GT(chart["series"][0]["x"].back().get<double>(), 1200.0)
+        << id << ": the sea state changes at 1200 s";
+  }
+  const std::string html = ReadText(dir + "/s53/report.html");
+  EXPECT_THAT(html, HasSubstr(">phase 2</text>"));
+  const json& b = s53.data.at("charts").at("chart-disturbance");
+  ASSERT_EQ(b["series"].size(), 3u);
+  EXPECT_EQ(b["series"][1]["columns"], "t,b2");
+
+  const CliResult limited = RunDptune("simulate -o " + dir + "/sea4 --case sea4 -c " DPTUNE_SOURCE_DIR
+                                      "/configs/sea-states.textproto");
+  ASSERT_EQ(limited.exit_code, 0) << limited.err;
+  const ParsedReport sea4 = ReadReport(dir + "/sea4/report.html");
+  ExpectChartsMatchFiles(sea4, dir + "/sea4");
+  for (const char* id : {"chart-tau1", "chart-tau2", "chart-tau3"}) {
+    const json& series = sea4.data.at("charts").at(id)["series"];
+    ASSERT_EQ(series.size(), 2u) << id;
+    EXPECT_THAT(series[1]["columns"].get<std::string>(), HasSubstr("tau_cmd")) << id;
+  }
+  EXPECT_THAT(ReadText(dir + "/sea4/report.html"), HasSubstr("thruster limit"));
+  fs::remove_all(dir);
+}
+
 // A run with islands draws each island's best from its history.csv column, point for point.
 TEST(IslandsReportTest, EachIslandsConvergenceIsDrawn) {
   const std::string dir = FreshDir("report-islands");

@@ -85,6 +85,9 @@ struct Trajectory {
   std::vector<Vec3> q, p, tau, z3;  ///< tau = the force applied to the plant
   /// The controller's output before the thruster limits; filled only when limits are configured.
   std::vector<Vec3> tau_commanded;
+  /// The disturbance b(t) at each sample (earth frame); filled by outputs (SimulateWithMetrics),
+  /// not by RunEpisode.
+  std::vector<Vec3> disturbance;
 };
 
 /// The most samples a recorded trajectory holds (the paper's 1500 s at 0.01 s is 150,001): a longer
