@@ -30,7 +30,17 @@ struct SimulateOptions {
   std::string compare_controller;  ///< a second episode with this controller
   std::string case_name;           ///< --case: one case of a multi-case config
   std::string best_dir;            ///< --best: the gains of DIR/best.json (and its config)
+  double sample_dt_s = 0.2;        ///< --sample-dt: the grid of trajectory*.csv
 };
+
+// trajectory.csv on the --sample-dt grid (a multiple of the recorded grid, at least one
+// sample): the metrics use the full recorded grid; 1500 s at 0.2 s is ~1.5 MB instead of 27 MB.
+sim::Trajectory OnSampleGrid(const sim::Trajectory& tr, double sample_dt_s) {
+  if (tr.t.size() < 2) return tr;
+  const double recorded = tr.t[1] - tr.t[0];
+  const auto every = static_cast<size_t>(std::max(1.0, std::round(sample_dt_s / recorded)));
+  return EverySample(tr, every);
+}
 
 // "kq1=10,kq2=..." of a run's best.json, exact (the shortest text that reads back the same
 // double), for ApplyGainAssignments: `simulate --best DIR` scores exactly the gains run recorded.
@@ -209,13 +219,14 @@ int RunSimulate(const SimulateOptions& o) {
   }
   if (!o.output_dir.empty()) {
     const std::filesystem::path dir(o.output_dir);
-    if (Status s = WriteTrajectoryCsv((dir / "trajectory.csv").string(), summary.result.trajectory);
+    if (Status s = WriteTrajectoryCsv((dir / "trajectory.csv").string(),
+                                      OnSampleGrid(summary.result.trajectory, o.sample_dt_s));
         !s.ok()) {
       return Fail(s);
     }
     if (compare) {
       if (Status s = WriteTrajectoryCsv((dir / "trajectory_compare.csv").string(),
-                                        compare->result.trajectory);
+                                        OnSampleGrid(compare->result.trajectory, o.sample_dt_s));
           !s.ok()) {
         return Fail(s);
       }
@@ -274,6 +285,11 @@ void AddSimulateCommand(CLI::App& app, Action& run) {
                   "Also simulate the same gains with this controller (modified or original) and "
                   "report both")
       ->check(CLI::IsMember({"modified", "original"}));
+  cmd->add_option("--sample-dt", options->sample_dt_s,
+                  "Time step of trajectory*.csv in seconds, a multiple of the recorded 0.01 s "
+                  "(the metrics always use the full grid)")
+      ->check(SecondsIn(0.01, 3600.0))
+      ->capture_default_str();
   cmd->add_option("--case", options->case_name,
                   "Simulate only this case of a config with cases (its trajectory, metrics and "
                   "report); without it every case is scored and the aggregate printed");

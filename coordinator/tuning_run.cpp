@@ -468,19 +468,7 @@ FinalScores FinalizeScores(const RunSetup& setup, TuningResult& result) {
 }
 
 // The trajectory for plots, on a 0.1 s grid (the metrics use the full 0.01 s grid).
-sim::Trajectory Thin(const sim::Trajectory& in) {
-  sim::Trajectory out;
-  for (size_t i = 0; i < in.t.size(); i += 10) {
-    out.t.push_back(in.t[i]);
-    out.q.push_back(in.q[i]);
-    out.p.push_back(in.p[i]);
-    out.tau.push_back(in.tau[i]);
-    out.z3.push_back(in.z3[i]);
-    if (i < in.tau_commanded.size()) out.tau_commanded.push_back(in.tau_commanded[i]);
-    if (i < in.disturbance.size()) out.disturbance.push_back(in.disturbance[i]);
-  }
-  return out;
-}
+sim::Trajectory Thin(const sim::Trajectory& in) { return EverySample(in, 10); }
 
 // metrics.json: "baseline" and "best" (the first case's episodes, as before cases existed),
 // "aggregate" (the cost of each, as the run scores it) and "cases" (each case's pair); the

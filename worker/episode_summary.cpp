@@ -199,6 +199,20 @@ std::string SummaryToText(const EpisodeSummary& summary) {
   return out.str();
 }
 
+sim::Trajectory EverySample(const sim::Trajectory& in, size_t every) {
+  sim::Trajectory out;
+  for (size_t i = 0; i < in.t.size(); i += std::max<size_t>(every, 1)) {
+    out.t.push_back(in.t[i]);
+    out.q.push_back(in.q[i]);
+    out.p.push_back(in.p[i]);
+    out.tau.push_back(in.tau[i]);
+    out.z3.push_back(in.z3[i]);
+    if (i < in.tau_commanded.size()) out.tau_commanded.push_back(in.tau_commanded[i]);
+    if (i < in.disturbance.size()) out.disturbance.push_back(in.disturbance[i]);
+  }
+  return out;
+}
+
 Status WriteTrajectoryCsv(const std::string& path, const sim::Trajectory& tr) {
   // The commanded force only exists (and gets its columns) when thruster limits are configured.
   const bool commanded = !tr.tau_commanded.empty() && tr.tau_commanded.size() == tr.t.size();

@@ -45,6 +45,9 @@ std::string SummaryToText(const EpisodeSummary& summary);
 /// b1..b3 (the disturbance, earth frame) when the trajectory holds it.
 Status WriteTrajectoryCsv(const std::string& path, const sim::Trajectory& trajectory);
 
+/// Every `every`-th sample of `in` (the first included), every column; every >= 1.
+sim::Trajectory EverySample(const sim::Trajectory& in, size_t every);
+
 /// The controller's display name; the original controller is marked as a reconstruction.
 std::string ControllerLabel(sim::ControllerKind kind);
 

@@ -257,7 +257,10 @@ std::string AddTimeSeries(SvgChart& chart, const std::vector<EpisodeView>& episo
                           const std::vector<double>& (*pick)(const Trajectory&, size_t),
                           size_t axis) {
   double t_end = 0.0;
-  for (const EpisodeView& e : episodes) {
+  // Last to first: the baseline (the dashed reference) is drawn over the tuned curve, not hidden
+  // under it (issue 13, item 12).
+  for (auto it = episodes.rbegin(); it != episodes.rend(); ++it) {
+    const EpisodeView& e = *it;
     if (!e.trajectory) continue;
     const Trajectory& tr = *e.trajectory;
     t_end = std::max(t_end, tr.t.back());
@@ -419,7 +422,8 @@ void TimeHistoryCharts(HtmlPage& page, Context& ctx, const std::vector<EpisodeVi
     o.equal_aspect = true;
     SvgChart chart(o);
     std::optional<std::pair<double, double>> start;
-    for (const EpisodeView& e : episodes) {
+    for (auto it = episodes.rbegin(); it != episodes.rend(); ++it) {
+      const EpisodeView& e = *it;
       if (!e.trajectory) continue;
       Series s;
       s.name = e.label;
@@ -604,10 +608,12 @@ void CasesSection(HtmlPage& page, Context& ctx, const json& metrics, const std::
   page.Raw("<h2>Cases <span class=\"ref\">each candidate is scored over all of them</span></h2>\n"
            "<table id=\"cases\"><thead><tr><th>case</th><th class=\"num\">weight</th>"
            "<th class=\"num\">baseline ISE</th><th class=\"num\">PSO best ISE</th>"
-           "<th class=\"num\">change</th></tr></thead><tbody>\n");
+           "<th class=\"num\">improvement</th></tr></thead><tbody>\n");
+  // As the step-metrics table and the card: positive means lower (better) than the baseline.
   auto change = [](std::optional<double> base, std::optional<double> best) {
-    return base && best && *base != 0.0 ? Format("%+.1f %%", (*best - *base) / *base * 100.0)
-                                        : std::string("n/a");
+    return base && best && *base != 0.0
+               ? Format("%+.1f %%", (*base - *best) / std::abs(*base) * 100.0)
+               : std::string("n/a");
   };
   for (size_t k = 0; k < cases.size(); ++k) {
     const std::string at = "/metrics/cases/" + std::to_string(k);
@@ -747,8 +753,10 @@ std::string RunReport(Context& ctx, const json& best, const std::string& best_pr
                 : std::string("best ISE");
   std::string improvement;
   if (best_cost && baseline_cost && *baseline_cost != 0.0) {
-    improvement = Format("%+.1f %% vs baseline ", (*baseline_cost - *best_cost) / *baseline_cost *
-                                                     -100.0) +
+    // The sign of the step-metrics table's improvement column (issue 13, item 12): positive
+    // means lower (better) than the baseline.
+    improvement = Format("improvement %+.1f %% vs baseline ",
+                         (*baseline_cost - *best_cost) / std::abs(*baseline_cost) * 100.0) +
                   Sig(*baseline_cost);
   }
   int max_iterations = 0;
@@ -1037,10 +1045,13 @@ std::string EpisodeReport(Context& ctx, const json& metrics) {
   episodes[0].colour = 0;
   episodes[0].trajectory_file = "trajectory.csv";
   if (compare) {
+    // The colours of a run's report (issue 13, item 12): the reference (the config's gains, as a
+    // run's baseline) orange and dashed, the compared gain set blue.
+    episodes[0].colour = 1;
+    episodes[0].dashed = true;
     episodes[1].key = "compare";
     episodes[1].metrics = metrics.at("compare");
-    episodes[1].colour = 1;
-    episodes[1].dashed = true;
+    episodes[1].colour = 0;
     episodes[1].trajectory_file = "trajectory_compare.csv";
     std::tie(episodes[0].label, episodes[1].label) =
         CompareLabels(episodes[0].metrics, episodes[1].metrics);

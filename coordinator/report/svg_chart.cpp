@@ -364,6 +364,13 @@ SvgChart::Frame SvgChart::ComputeFrame() const {
   f.x = MakeAxis(options_.x, DataRange(series_, true, options_.x.scale, extra_x), 0.0);
   f.y = MakeAxis(options_.y, DataRange(series_, false, options_.y.scale, extra_y),
                  options_.y.scale == AxisScale::kLinear ? 0.03 : 0.0);
+  // Room for the widest y tick label (ending 8 px left of the axis) beside the rotated axis label
+  // (centred at x = 16): small-magnitude ticks such as "-0.0002" overlapped it at the fixed margin.
+  double widest = 0.0;
+  for (double v : f.y.ticks.major) {
+    if (f.y.scale == AxisScale::kLinear) widest = std::max(widest, TextWidth(FormatTick(v, f.y.step), 12));
+  }
+  f.left = std::max(kMarginLeft, 8.0 + widest + 34.0);
   if (options_.equal_aspect && f.x.scale == AxisScale::kLinear &&
       f.y.scale == AxisScale::kLinear) {
     const double ux = (f.x.hi - f.x.lo) / (f.right - f.left);

@@ -56,10 +56,21 @@ TEST(SimulateCliTest, OutputDirectoryHoldsTrajectoryAndMetrics) {
   EXPECT_THAT(first, ::testing::StartsWith("0.00,-10,-10,4,0,0,0,"));
   int rows = 1;
   for (std::string line; std::getline(csv, line);) ++rows;
-  EXPECT_EQ(rows, 150001);  // 0.01 s grid over 1500 s
+  EXPECT_EQ(rows, 7501);  // the default 0.2 s grid over 1500 s (issue 13, item 12)
+  EXPECT_LT(std::filesystem::file_size(dir + "/trajectory.csv"), 2'000'000u);
   std::ifstream metrics(dir + "/metrics.json");
   const auto j = nlohmann::json::parse(metrics);
   EXPECT_EQ(j["status"], "ok");
+  // --sample-dt sets the grid; the metrics do not depend on it (they use the recorded 0.01 s).
+  const CliResult coarse = RunDptune("simulate --sample-dt 1 -o " + dir);
+  ASSERT_EQ(coarse.exit_code, 0) << coarse.err;
+  std::ifstream coarse_csv(dir + "/trajectory.csv");
+  int coarse_rows = 0;
+  for (std::string line; std::getline(coarse_csv, line);) ++coarse_rows;
+  EXPECT_EQ(coarse_rows, 1 + 1501);
+  std::ifstream coarse_metrics(dir + "/metrics.json");
+  EXPECT_EQ(nlohmann::json::parse(coarse_metrics)["axes"], j["axes"]);
+  EXPECT_EQ(RunDptune("simulate --sample-dt 0 -o " + dir).exit_code, 2);
   std::filesystem::remove_all(dir);
 }
 
