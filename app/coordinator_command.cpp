@@ -143,7 +143,9 @@ Expected<dds::Participant> CreateCommandParticipant(int domain, bool coordinator
 }
 
 Expected<dds::Participant> CreateQueryParticipant(int domain, const SecurityOptions& security) {
-  if (!dds::ConfigFromEnvironment().empty()) return CreateCommandParticipant(domain, false, "", security);
+  if (!dds::ConfigFromEnvironment().empty()) {
+    return CreateCommandParticipant(domain, false, "", security);
+  }
   auto participant = CreateCommandParticipant(domain, false, dds::HostQueryConfigXml(), security);
   if (participant.ok()) return participant;
   spdlog::debug("the default interface and loopback: {}; trying loopback alone",

@@ -156,8 +156,8 @@ int RunSimulate(const SimulateOptions& o) {
     sim::EpisodeSpec& e = scenario.episode;
     if (o.controller == "original") e.controller.kind = sim::ControllerKind::kOriginal;
     if (o.controller == "modified") e.controller.kind = sim::ControllerKind::kModified;
-    for (const auto& [flag, text] : {std::pair<const char*, const std::string&>{"--best", best_gains},
-                                     {"--gains", o.gains}}) {
+    using Assignments = std::pair<const char*, const std::string&>;
+    for (const auto& [flag, text] : {Assignments{"--best", best_gains}, {"--gains", o.gains}}) {
       if (text.empty()) continue;
       std::vector<std::string> names;
       if (Status s = ApplyGainAssignments(text, e.controller.gains, &names); !s.ok()) {

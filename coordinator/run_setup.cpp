@@ -226,7 +226,9 @@ Expected<std::vector<StopCriterionChange>> StopCriteriaChanges(const RunSetup& b
   auto note = [&](const char* field, const std::string& from, const std::string& to) {
     if (from != to) changes.push_back({0, std::string("optimizer.") + field, from, to});
   };
-  auto target = [](const std::optional<double>& t) { return t ? Decimal(*t) : std::string("none"); };
+  auto target = [](const std::optional<double>& t) {
+    return t ? Decimal(*t) : std::string("none");
+  };
   if (before.multi_objective()) {
     if (before.mopso.max_iterations != after.mopso.max_iterations) {
       return InvalidArgument(

@@ -67,7 +67,9 @@ double ScoreOverScenarios(Objective objective, Aggregation aggregation,
                           std::span<const CandidateEvaluation> evaluations,
                           std::span<const double> weights, std::vector<double>* per_scenario) {
   std::vector<double> values(evaluations.size());
-  for (size_t s = 0; s < evaluations.size(); ++s) values[s] = ObjectiveValue(evaluations[s], objective);
+  for (size_t s = 0; s < evaluations.size(); ++s) {
+    values[s] = ObjectiveValue(evaluations[s], objective);
+  }
   const double score = values.size() == 1 ? values[0] : Aggregate(aggregation, values, weights);
   if (per_scenario != nullptr) *per_scenario = std::move(values);
   return score;

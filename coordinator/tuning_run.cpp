@@ -500,11 +500,12 @@ Status WriteFinalMetrics(const fs::path& dir, const RunSetup& setup, const Final
   }
   for (size_t k = 0; k < setup.scenarios.size(); ++k) {
     const std::string suffix = k == 0 ? "" : "_case" + std::to_string(k);
-    for (const auto& [name, score] : {std::pair<const char*, const GainSetScore*>{"baseline", &scores.baseline},
-                                      {"best", &scores.best}}) {
+    using Named = std::pair<const char*, const GainSetScore*>;
+    for (const auto& [name, score] :
+         {Named{"baseline", &scores.baseline}, Named{"best", &scores.best}}) {
       const fs::path path = dir / ("trajectory_" + std::string(name) + suffix + ".csv");
-      if (Status s = WriteTrajectoryCsv(path.string(), Thin(score->cases[k].summary.result.trajectory));
-          !s.ok()) {
+      const sim::Trajectory& trajectory = score->cases[k].summary.result.trajectory;
+      if (Status s = WriteTrajectoryCsv(path.string(), Thin(trajectory)); !s.ok()) {
         return s;
       }
     }

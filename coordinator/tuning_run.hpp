@@ -69,11 +69,11 @@ struct TuningResult {
   uint64_t seed = 0;
   double elapsed_s = 0.0;
   std::string evaluator;
-  std::vector<GainAtBound> at_bounds;
+  std::vector<GainAtBound> at_bounds;  ///< best_position's gains on a search bound
   /// The best's cost per case (name, first objective), filled when the run finishes.
   std::vector<std::pair<std::string, double>> best_cases;
   /// Stop criteria that resumes changed, oldest first (best.json "stop_criteria_changes").
-  std::vector<StopCriterionChange> stop_criteria_changes;  ///< best_position's gains on a search bound
+  std::vector<StopCriterionChange> stop_criteria_changes;
   std::string objective = "ISE";    ///< the (first) objective, as the config spells it
   int front_size = 0;               ///< multi-objective: members of the Pareto front
   double front_lowest_first = 0.0;  ///< multi-objective: the front's lowest first objective

@@ -624,14 +624,17 @@ void CasesSection(HtmlPage& page, Context& ctx, const json& metrics, const std::
              Sig(NumberAt(c, "/baseline/cost"_json_pointer).value_or(NAN)) + "</td>" +
              "<td class=\"num\" data-key=\"" + at + "/best/cost\">" +
              Sig(NumberAt(c, "/best/cost"_json_pointer).value_or(NAN)) + "</td><td class=\"num\">" +
-             change(NumberAt(c, "/baseline/cost"_json_pointer), NumberAt(c, "/best/cost"_json_pointer)) +
+             change(NumberAt(c, "/baseline/cost"_json_pointer),
+                    NumberAt(c, "/best/cost"_json_pointer)) +
              "</td></tr>\n");
   }
   const auto base = NumberAt(metrics, "/aggregate/baseline"_json_pointer);
   const auto best = NumberAt(metrics, "/aggregate/best"_json_pointer);
   page.Raw("<tr class=\"aggregate\"><th>" + EscapeXml(TextAt(metrics["aggregate"], "aggregation")) +
-           " (the cost)</th><td></td><td class=\"num\" data-key=\"/metrics/aggregate/baseline\">" +
-           Sig(base.value_or(NAN)) + "</td><td class=\"num\" data-key=\"/metrics/aggregate/best\">" +
+           " (the cost)</th><td></td>"
+           "<td class=\"num\" data-key=\"/metrics/aggregate/baseline\">" +
+           Sig(base.value_or(NAN)) +
+           "</td><td class=\"num\" data-key=\"/metrics/aggregate/best\">" +
            Sig(best.value_or(NAN)) + "</td><td class=\"num\">" + change(base, best) +
            "</td></tr>\n</tbody></table>\n");
   for (size_t k = 1; k < cases.size(); ++k) {

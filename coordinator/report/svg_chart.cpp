@@ -368,7 +368,8 @@ SvgChart::Frame SvgChart::ComputeFrame() const {
   // (centred at x = 16): small-magnitude ticks such as "-0.0002" overlapped it at the fixed margin.
   double widest = 0.0;
   for (double v : f.y.ticks.major) {
-    if (f.y.scale == AxisScale::kLinear) widest = std::max(widest, TextWidth(FormatTick(v, f.y.step), 12));
+    if (f.y.scale != AxisScale::kLinear) continue;
+    widest = std::max(widest, TextWidth(FormatTick(v, f.y.step), 12));
   }
   f.left = std::max(kMarginLeft, 8.0 + widest + 34.0);
   if (options_.equal_aspect && f.x.scale == AxisScale::kLinear &&

@@ -81,7 +81,8 @@ const std::vector<BadInput> kCases = {
      "must have 1 to 63 characters (it has 70)"},
     {"run id ..", nullptr, "best --dir %D --run-id ..", "may not be '.' or '..'"},
     {"worker run id", nullptr, "worker --run-id a/b", "--run-id 'a/b': may contain only"},
-    {"private in process", nullptr, "run --in-process --private", "--in-process excludes --private"},
+    {"private in process", nullptr, "run --in-process --private",
+     "--in-process excludes --private"},
     {"max_steps 1e12", "integrator { max_steps: 1000000000000 }", "simulate -c %C",
      "integrator.max_steps = 1000000000000: must be in 1 .. 100000000"},
     // Simulates one iteration (4 episodes of 50 steps), then stops: nothing can be learnt.

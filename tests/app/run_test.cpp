@@ -208,9 +208,11 @@ optimizer { swarm_size: 16 max_iterations: )" << (kSanitized ? 25 : 200) << R"( 
                  "max_iterations: 1");
   std::ofstream(dir + "/mo-longer.textproto") << longer;
   const CliResult extended =
-      RunDptune("run --in-process -q -c " + dir + "/mo-longer.textproto --resume " + dir + "/parts");
+      RunDptune("run --in-process -q -c " + dir + "/mo-longer.textproto --resume " + dir +
+                "/parts");
   EXPECT_EQ(extended.exit_code, 2);
-  EXPECT_THAT(extended.err, HasSubstr("a multi-objective run's mutation decays over max_iterations"));
+  EXPECT_THAT(extended.err,
+              HasSubstr("a multi-objective run's mutation decays over max_iterations"));
 
   // Without -c, the resumed run loads its own config (parts/config.textproto), as the
   // coordinator does: not the paper's, whose checkpoint kind and hash differ.
@@ -300,7 +302,8 @@ TEST(RunCliTest, AFinishedRunExtendedByResumeEqualsTheLongerRun) {
 TEST(RunCliTest, ResumeExistingStartsOrContinuesTheRunInTheDirectory) {
   const std::string dir = FreshDir("run-resume-existing");
   const std::string config = WriteConfig(dir, "optimizer { max_iterations: 3 }");
-  const std::string args = "run --in-process -c " + config + " -o " + dir + "/out --resume-existing";
+  const std::string args =
+      "run --in-process -c " + config + " -o " + dir + "/out --resume-existing";
   const CliResult first = RunDptune(args);
   ASSERT_EQ(first.exit_code, 0) << first.err;
   EXPECT_THAT(first.err, Not(HasSubstr("resuming")));

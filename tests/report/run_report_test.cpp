@@ -418,8 +418,8 @@ TEST(SimulateReportTest, PhasesTheDisturbanceAndThrusterLimitsAreDrawn) {
   ASSERT_EQ(b["series"].size(), 3u);
   EXPECT_EQ(b["series"][1]["columns"], "t,b2");
 
-  const CliResult limited = RunDptune("simulate -o " + dir + "/sea4 --case sea4 -c " DPTUNE_SOURCE_DIR
-                                      "/configs/sea-states.textproto");
+  const CliResult limited = RunDptune("simulate -o " + dir + "/sea4 --case sea4 -c "
+                                      DPTUNE_SOURCE_DIR "/configs/sea-states.textproto");
   ASSERT_EQ(limited.exit_code, 0) << limited.err;
   const ParsedReport sea4 = ReadReport(dir + "/sea4/report.html");
   ExpectChartsMatchFiles(sea4, dir + "/sea4");

@@ -81,7 +81,8 @@ StepInfo ComputeStepInfo(std::span<const double> t, std::span<const double> y,
 Footprint ComputeFootprint(std::span<const double> t, std::span<const double> x,
                            std::span<const double> y, std::span<const double> psi,
                            const double setpoint[3], double from_s) {
-  DPTUNE_CHECK(!t.empty() && x.size() == t.size() && y.size() == t.size() && psi.size() == t.size());
+  DPTUNE_CHECK(!t.empty() && x.size() == t.size() && y.size() == t.size() &&
+               psi.size() == t.size());
   size_t first = static_cast<size_t>(std::lower_bound(t.begin(), t.end(), from_s) - t.begin());
   first = std::min(first, t.size() - 1);
   Footprint f;
