@@ -31,7 +31,9 @@ int RunInProcess(const RunCommandOptions& o) {
   progress_options.workers = threads;
   report::TerminalProgress progress(progress_options);
   InstallStopSignalHandlers();
-  spdlog::info("run {}: {} on {} ({} gains, swarm {}), results in {}", options->run_id,
+  // A resumed run learns its id from the checkpoint (RunTuning logs it with "resuming").
+  spdlog::info("run {}: {} on {} ({} gains, swarm {}), results in {}",
+               options->run_id.empty() ? std::string("(resumed)") : options->run_id,
                local.Describe(), setup->source, setup->names.size(), SwarmLabel(*setup),
                options->output_dir);
   auto result = RunTuning(*setup, local, *options, &progress);
