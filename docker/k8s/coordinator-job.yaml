@@ -15,7 +15,8 @@ spec:
       labels: {app: dptune, role: coordinator}
     spec:
       restartPolicy: OnFailure
-      securityContext: {runAsNonRoot: true, runAsUser: 10001}
+      # fsGroup: the claim's volume is writable by the non-root user.
+      securityContext: {runAsNonRoot: true, runAsUser: 10001, fsGroup: 10001}
       containers:
         - name: coordinator
           image: dptune:0.1.0
