@@ -89,13 +89,12 @@ int PrintCases(const SimulateOptions& o, const Scoring& scoring, const std::stri
   const std::string aggregation(ToString(scoring.aggregation));
   if (o.json) {
     nlohmann::json j;
-    j["cost"] = std::isfinite(score.cost()) ? nlohmann::json(score.cost()) : nlohmann::json();
+    j["cost"] = NumberOrNull(score.cost());
     j["objective"] = objective;
     j["aggregation"] = aggregation;
     for (size_t k = 0; k < scoring.objectives.size(); ++k) {
-      const double v = score.objectives[k];
       j["objectives"][std::string(ToString(scoring.objectives[k]))] =
-          std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+          NumberOrNull(score.objectives[k]);
     }
     j["cases"] = CasesToJson(score, scoring);
     std::printf("%s\n", j.dump(2).c_str());
@@ -151,24 +150,22 @@ int RunSimulate(const SimulateOptions& o) {
     if (!gains.ok()) return Fail(gains.status());
     best_gains = std::move(*gains);
   }
-  // --controller, --best and --gains, in that order, on every case's episode.
-  for (ScenarioSpec& scenario : scoring->scenarios) {
-    sim::EpisodeSpec& e = scenario.episode;
-    if (o.controller == "original") e.controller.kind = sim::ControllerKind::kOriginal;
-    if (o.controller == "modified") e.controller.kind = sim::ControllerKind::kModified;
-    using Assignments = std::pair<const char*, const std::string&>;
-    for (const auto& [flag, text] : {Assignments{"--best", best_gains}, {"--gains", o.gains}}) {
-      if (text.empty()) continue;
-      std::vector<std::string> names;
-      if (Status s = ApplyGainAssignments(text, e.controller.gains, &names); !s.ok()) {
-        return Fail(text == best_gains ? s.WithContext(o.best_dir + "/best.json") : s);
-      }
-      if (&scenario == &scoring->scenarios.front()) {
-        WarnOfIneffectiveGains(flag, names, e.controller.kind);
-      }
+  // --controller, --best and --gains, in that order. Cases differ in scenario and disturbance,
+  // never in the controller: the one controller goes to every case.
+  sim::ControllerParams controller = scoring->scenarios.front().episode.controller;
+  if (o.controller == "original") controller.kind = sim::ControllerKind::kOriginal;
+  if (o.controller == "modified") controller.kind = sim::ControllerKind::kModified;
+  for (const bool best : {true, false}) {
+    const std::string& text = best ? best_gains : o.gains;
+    if (text.empty()) continue;
+    std::vector<std::string> names;
+    if (Status s = ApplyGainAssignments(text, controller.gains, &names); !s.ok()) {
+      return Fail(best ? s.WithContext(o.best_dir + "/best.json") : s);
     }
-    if (Status s = ValidateGains(e.controller, "--gains"); !s.ok()) return Fail(s);
+    WarnOfIneffectiveGains(best ? "--best" : "--gains", names, controller.kind);
   }
+  if (Status s = ValidateGains(controller, "--gains"); !s.ok()) return Fail(s);
+  for (ScenarioSpec& scenario : scoring->scenarios) scenario.episode.controller = controller;
   if (scoring->scenarios.size() > 1) {
     // One report, one trajectory and one comparison are of one episode.
     if (!o.output_dir.empty() || Comparing(o)) {

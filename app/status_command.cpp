@@ -16,6 +16,7 @@
 #include "common/dds/messages/worker_status.hpp"
 #include "common/dds/qos.hpp"
 #include "common/dds/waitset.hpp"
+#include "coordinator/report/progress.hpp"
 
 namespace dptune::app {
 namespace {
@@ -63,18 +64,6 @@ RunView ViewOf(const messages::RunStatusMessage& r) {
     v.gains += item;
   }
   return v;
-}
-
-std::string Duration(double s) {
-  char buffer[32];
-  if (s < 120) {
-    std::snprintf(buffer, sizeof buffer, "%.1f s", s);
-  } else if (s < 7200) {
-    std::snprintf(buffer, sizeof buffer, "%.0f min", s / 60);
-  } else {
-    std::snprintf(buffer, sizeof buffer, "%.1f h", s / 3600);
-  }
-  return buffer;
 }
 
 int RunStatusCommand(const StatusCommandOptions& o) {
@@ -147,8 +136,8 @@ int RunStatusCommand(const StatusCommandOptions& o) {
     }
     std::printf("  %-24s %13s %14s %-11s %9s %11.0f %9.0f %10s %7u\n", r.run_id.c_str(), iteration,
                 best, std::string(messages::ToString(r.state)).c_str(),
-                Duration(r.elapsed_s).c_str(), v.simulated_per_s, v.cache_hits_per_s,
-                v.eta_s ? ("\u2264 " + Duration(*v.eta_s)).c_str() : "-", r.workers_alive);
+                report::FormatDuration(r.elapsed_s).c_str(), v.simulated_per_s, v.cache_hits_per_s,
+                v.eta_s ? ("\u2264 " + report::FormatDuration(*v.eta_s)).c_str() : "-", r.workers_alive);
     if (!v.gains.empty()) std::printf("    best gains: %s\n", v.gains.c_str());
     std::printf("    %llu candidate evaluations, %llu episodes (%llu from the cache, %llu "
                 "simulated); results in %s (coordinator pid %d on %s)\n",

@@ -98,12 +98,11 @@ GainSetScore ScoreGainSet(const Scoring& scoring) {
 }
 
 nlohmann::json CasesToJson(const GainSetScore& score, const Scoring& scoring) {
-  auto number = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
   nlohmann::json cases = nlohmann::json::array();
   for (const CaseScore& c : score.cases) {
-    nlohmann::json j = {{"name", c.name}, {"weight", c.weight}, {"cost", number(c.objectives[0])}};
+    nlohmann::json j = {{"name", c.name}, {"weight", c.weight}, {"cost", NumberOrNull(c.objectives[0])}};
     for (size_t k = 0; k < scoring.objectives.size(); ++k) {
-      j[std::string(ToString(scoring.objectives[k]))] = number(c.objectives[k]);
+      j[std::string(ToString(scoring.objectives[k]))] = NumberOrNull(c.objectives[k]);
     }
     const nlohmann::json summary = SummaryToJson(c.summary);
     for (auto it = summary.begin(); it != summary.end(); ++it) {

@@ -38,11 +38,6 @@ using Clock = std::chrono::steady_clock;
 
 std::string Exact(double v) { return ExactNumber(v); }
 
-nlohmann::json JsonNumber(double v) {
-  if (!std::isfinite(v)) return nullptr;
-  return v;
-}
-
 nlohmann::json GainsJson(const std::vector<std::string>& names, const std::vector<double>& values) {
   nlohmann::json j = nlohmann::json::object();
   for (size_t i = 0; i < names.size() && i < values.size(); ++i) j[names[i]] = values[i];
@@ -366,7 +361,7 @@ void RefillCache(const std::string& path, const RunSetup& setup, CachingEvaluato
 nlohmann::json BestJson(const TuningResult& r, const RunSetup& setup, bool finished) {
   nlohmann::json j;
   j["run_id"] = r.run_id;
-  j["cost"] = JsonNumber(r.best_cost);
+  j["cost"] = NumberOrNull(r.best_cost);
   j["gains"] = GainsJson(r.names, r.best_position);
   j["iterations"] = r.iterations;
   j["evaluations"] = r.evaluations;
@@ -390,7 +385,7 @@ nlohmann::json BestJson(const TuningResult& r, const RunSetup& setup, bool finis
   if (!r.best_cases.empty()) {
     j["cases"] = nlohmann::json::array();
     for (const auto& [name, cost] : r.best_cases) {
-      j["cases"].push_back({{"name", name}, {"cost", JsonNumber(cost)}});
+      j["cases"].push_back({{"name", name}, {"cost", NumberOrNull(cost)}});
     }
   }
   // Stop criteria that resumes changed, oldest first; [] when none.
@@ -479,12 +474,11 @@ Status WriteFinalMetrics(const fs::path& dir, const RunSetup& setup, const Final
   nlohmann::json metrics;
   metrics["baseline"] = SummaryToJson(scores.baseline.cases.front().summary);
   metrics["best"] = SummaryToJson(scores.best.cases.front().summary);
-  auto number = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
   metrics["aggregate"] = {{"objective", std::string(ToString(setup.objectives.front()))},
                           {"aggregation", std::string(ToString(setup.aggregation))},
                           {"cases", setup.scenarios.size()},
-                          {"baseline", number(scores.baseline.cost())},
-                          {"best", number(scores.best.cost())}};
+                          {"baseline", NumberOrNull(scores.baseline.cost())},
+                          {"best", NumberOrNull(scores.best.cost())}};
   const nlohmann::json baseline_cases = CasesToJson(scores.baseline, scoring);
   const nlohmann::json best_cases = CasesToJson(scores.best, scoring);
   metrics["cases"] = nlohmann::json::array();
@@ -660,6 +654,13 @@ Expected<SwarmStart> StartSwarm(const fs::path& dir, const RunSetup& setup, bool
   return fresh;
 }
 
+// DIR/config.textproto: the run's config as loaded (seed applied), what --resume DIR reads.
+Status WriteRunConfig(const fs::path& dir, const RunSetup& setup) {
+  std::string config_text;
+  google::protobuf::TextFormat::PrintToString(setup.config, &config_text);
+  return WriteFileAtomically((dir / "config.textproto").string(), config_text);
+}
+
 // Starts the results files of a fresh run (config.textproto, both CSVs with their headers), or
 // continues those of a resumed one from `started`: the checkpoint's run id and counters, both
 // CSVs checked against the checkpoint (CheckCsv) and cut back to it, the cache refilled, both
@@ -707,12 +708,7 @@ Status StartResultsFiles(const fs::path& dir, const RunSetup& setup, const Swarm
                      c.from, c.to, c.iteration);
         result.stop_criteria_changes.push_back(std::move(c));
       }
-      std::string config_text;
-      google::protobuf::TextFormat::PrintToString(setup.config, &config_text);
-      if (Status s = WriteFileAtomically((dir / "config.textproto").string(), config_text);
-          !s.ok()) {
-        return s;
-      }
+      if (Status s = WriteRunConfig(dir, setup); !s.ok()) return s;
       pb::Checkpoint renewed = checkpoint;
       renewed.set_config_hash(setup.config_hash);
       SetStopCriteriaChanges(result.stop_criteria_changes, &renewed);
@@ -729,11 +725,7 @@ Status StartResultsFiles(const fs::path& dir, const RunSetup& setup, const Swarm
     return evaluations_csv.Open(evaluations_path, EvaluationsHeader(setup), true,
                                 evaluations_kept->digest());
   }
-  std::string config_text;
-  google::protobuf::TextFormat::PrintToString(setup.config, &config_text);
-  if (Status s = WriteFileAtomically((dir / "config.textproto").string(), config_text); !s.ok()) {
-    return s;
-  }
+  if (Status s = WriteRunConfig(dir, setup); !s.ok()) return s;
   if (Status s = history.Open((dir / "history.csv").string(), history_header, false); !s.ok()) {
     return s;
   }

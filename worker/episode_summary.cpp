@@ -14,11 +14,6 @@
 namespace dptune {
 namespace {
 
-nlohmann::json NumberOrNull(double v) {
-  if (!std::isfinite(v)) return nullptr;
-  return v;
-}
-
 std::string Fixed(double v, int digits) {
   if (std::isnan(v)) return "n/a";
   char buffer[64];
@@ -27,6 +22,11 @@ std::string Fixed(double v, int digits) {
 }
 
 }  // namespace
+
+nlohmann::json NumberOrNull(double v) {
+  if (!std::isfinite(v)) return nullptr;
+  return v;
+}
 
 std::string ControllerLabel(sim::ControllerKind kind) {
   return kind == sim::ControllerKind::kOriginal
@@ -137,6 +137,13 @@ nlohmann::json SummaryToJson(const EpisodeSummary& summary) {
       {"rate_limited_time_s",
        {r.rate_limited_time_s.x(), r.rate_limited_time_s.y(), r.rate_limited_time_s.z()}},
   };
+  // What the episode was asked to do, for plots of it: the set-point and the times at which the
+  // disturbance's phases start (step changes of b(t)).
+  j["setpoint"] = {spec.scenario.setpoint[0], spec.scenario.setpoint[1], spec.scenario.setpoint[2]};
+  j["phase_starts_s"] = nlohmann::json::array();
+  for (const sim::DisturbancePhase& phase : spec.disturbance.phases) {
+    j["phase_starts_s"].push_back(phase.start_time_s);
+  }
   j["controller"] = sim::ToString(spec.controller.kind);
   j["controller_note"] = ControllerLabel(spec.controller.kind);
   nlohmann::json gains;

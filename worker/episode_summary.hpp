@@ -26,6 +26,9 @@ struct EpisodeSummary {
   std::optional<sim::Footprint> footprint;
 };
 
+/// v, or null when it is not finite (JSON has no infinity or NaN): how every output writes a cost.
+nlohmann::json NumberOrNull(double v);
+
 /// Runs the episode with a recorded trajectory and computes the step metrics of q1..q3.
 EpisodeSummary SimulateWithMetrics(const sim::EpisodeSpec& spec);
 
@@ -34,7 +37,8 @@ EpisodeSummary SimulateWithMetrics(const sim::EpisodeSpec& spec);
 /// thrusters{limited, max_force, max_rate, time_constant_s, saturated_time_s, rate_limited_time_s}
 /// (per axis; null limit = unlimited), plus the controller and gains used. axes.qN.step says
 /// whether the axis makes a step; footprint {from_s, mean/max_position_error_m, radius95_m,
-/// mean/max_heading_error_rad, samples} or null (a stepping axis never settled).
+/// mean/max_heading_error_rad, samples} or null (a stepping axis never settled); setpoint and
+/// phase_starts_s (the disturbance's phases) of the episode's scenario.
 nlohmann::json SummaryToJson(const EpisodeSummary& summary);
 
 /// A readable multi-line summary for terminals.

@@ -297,9 +297,18 @@ double EpisodesViewEnd(const std::vector<EpisodeView>& episodes,
   return end;
 }
 
-/// The start times of the disturbance's phases after the first (its step changes).
-std::vector<double> PhaseChanges(const Context& ctx) {
+/// The start times of the disturbance's phases after the first (its step changes), of the
+/// episodes' own scenario (a case has its own disturbance) from their metrics; from the config
+/// for files written before the metrics held them.
+std::vector<double> PhaseChanges(const Context& ctx, const std::vector<EpisodeView>& episodes) {
   std::vector<double> starts;
+  for (const EpisodeView& e : episodes) {
+    if (!e.metrics.is_object() || !e.metrics.contains("phase_starts_s")) continue;
+    for (const json& t : e.metrics["phase_starts_s"]) {
+      if (t.is_number() && t.get<double>() > 0.0) starts.push_back(t.get<double>());
+    }
+    return starts;
+  }
   if (!ctx.spec) return starts;
   for (size_t k = 1; k < ctx.spec->disturbance.phases.size(); ++k) {
     starts.push_back(ctx.spec->disturbance.phases[k].start_time_s);
@@ -307,11 +316,27 @@ std::vector<double> PhaseChanges(const Context& ctx) {
   return starts;
 }
 
+/// The episodes' set-point (of their own scenario, as PhaseChanges), if known.
+std::optional<std::array<double, 3>> SetpointOf(const Context& ctx,
+                                                const std::vector<EpisodeView>& episodes) {
+  for (const EpisodeView& e : episodes) {
+    if (!e.metrics.is_object() || !e.metrics.contains("setpoint")) continue;
+    const json& s = e.metrics["setpoint"];
+    if (s.is_array() && s.size() == 3 && s[0].is_number() && s[1].is_number() &&
+        s[2].is_number()) {
+      return std::array<double, 3>{s[0].get<double>(), s[1].get<double>(), s[2].get<double>()};
+    }
+  }
+  if (!ctx.spec) return std::nullopt;
+  const auto& s = ctx.spec->scenario.setpoint;
+  return std::array<double, 3>{s[0], s[1], s[2]};
+}
+
 /// A time window that also shows what follows the last phase change (issue 13, item 9: a change
 /// at 1200 s must not fall beyond a window cut at 600 s): up to 10 % of the episode, at least
 /// 60 s, past it.
 double CoverPhases(const Context& ctx, const std::vector<EpisodeView>& episodes, double t_view) {
-  const std::vector<double> starts = PhaseChanges(ctx);
+  const std::vector<double> starts = PhaseChanges(ctx, episodes);
   if (starts.empty()) return t_view;
   double t_end = 0.0;
   for (const EpisodeView& e : episodes) {
@@ -321,8 +346,8 @@ double CoverPhases(const Context& ctx, const std::vector<EpisodeView>& episodes,
   return std::max(t_view, std::min(t_end, wanted));
 }
 
-void MarkPhases(const Context& ctx, SvgChart& chart) {
-  const std::vector<double> starts = PhaseChanges(ctx);
+void MarkPhases(const Context& ctx, const std::vector<EpisodeView>& episodes, SvgChart& chart) {
+  const std::vector<double> starts = PhaseChanges(ctx, episodes);
   for (size_t k = 0; k < starts.size(); ++k) {
     chart.AddVerticalLine({starts[k], "phase " + std::to_string(k + 2)});
   }
@@ -345,9 +370,9 @@ std::string PositionFigure(Context& ctx, const std::vector<EpisodeView>& episode
   o.x.max = t_view;
   SvgChart chart(o);
   const std::string note = AddTimeSeries(chart, episodes, key, t_view, PickQ, axis);
-  MarkPhases(ctx, chart);
-  if (ctx.spec) {
-    chart.AddReferenceLine({ctx.spec->scenario.setpoint[static_cast<int>(axis)], "set-point"});
+  MarkPhases(ctx, episodes, chart);
+  if (const auto setpoint = SetpointOf(ctx, episodes)) {
+    chart.AddReferenceLine({(*setpoint)[axis], "set-point"});
   }
   return Figure(EscapeXml(caption) + note + MissingNote(episodes), Emit(ctx, chart, o.id));
 }
@@ -390,7 +415,7 @@ void DisturbanceChart(HtmlPage& page, Context& ctx, const std::vector<EpisodeVie
     s.columns = "t,b" + std::to_string(i + 1);
     chart.AddSeries(std::move(s));
   }
-  MarkPhases(ctx, chart);
+  MarkPhases(ctx, episodes, chart);
   page.Raw(Figure("b(t) = (b<sub>1</sub>, b<sub>2</sub>, b<sub>3</sub>)", Emit(ctx, chart, o.id),
                   "wide"));
 }
@@ -438,9 +463,8 @@ void TimeHistoryCharts(HtmlPage& page, Context& ctx, const std::vector<EpisodeVi
       chart.AddSeries(std::move(s));
     }
     if (start) chart.AddMarker({start->first, start->second, "start", MarkerShape::kCircle});
-    if (ctx.spec) {
-      chart.AddMarker({ctx.spec->scenario.setpoint[0], ctx.spec->scenario.setpoint[1],
-                       "set-point", MarkerShape::kCross});
+    if (const auto setpoint = SetpointOf(ctx, episodes)) {
+      chart.AddMarker({(*setpoint)[0], (*setpoint)[1], "set-point", MarkerShape::kCross});
     }
     page.Raw(Figure(EscapeXml(path_caption) + " <span class=\"ref\">(equal scales)</span>" +
                         MissingNote(episodes),
@@ -495,7 +519,7 @@ void TimeHistoryCharts(HtmlPage& page, Context& ctx, const std::vector<EpisodeVi
         break;
       }
     }
-    MarkPhases(ctx, chart);
+    MarkPhases(ctx, episodes, chart);
     page.Raw(Figure(EscapeXml(caption) + note + MissingNote(episodes), Emit(ctx, chart, o.id)));
   }
   page.Raw("</div>\n<p class=\"subtitle\">\u03c4 = (\u03c4<sub>1</sub>, \u03c4<sub>2</sub>, "
@@ -600,6 +624,22 @@ void StepMetricsTable(HtmlPage& page, const json& data, const std::vector<Episod
   }
 }
 
+// A run's two episodes, the baseline (the config's gains) and the best, of the case whose
+// trajectory files end in `suffix` ("" for the first case, "_case<k>" for case k).
+std::vector<EpisodeView> BaselineAndBest(const std::string& suffix) {
+  std::vector<EpisodeView> episodes(2);
+  episodes[0].key = "baseline";
+  episodes[0].label = "baseline (config gains)";
+  episodes[0].colour = 1;
+  episodes[0].dashed = true;
+  episodes[0].trajectory_file = "trajectory_baseline" + suffix + ".csv";
+  episodes[1].key = "best";
+  episodes[1].label = "PSO best";
+  episodes[1].colour = 0;
+  episodes[1].trajectory_file = "trajectory_best" + suffix + ".csv";
+  return episodes;
+}
+
 // A run with several cases (issue 13, item 5): each case's cost with the baseline and the best
 // gains, the aggregate both are scored by, and each further case's positions over time (the
 // first case has the full time histories below).
@@ -638,13 +678,11 @@ void CasesSection(HtmlPage& page, Context& ctx, const json& metrics, const std::
            Sig(best.value_or(NAN)) + "</td><td class=\"num\">" + change(base, best) +
            "</td></tr>\n</tbody></table>\n");
   for (size_t k = 1; k < cases.size(); ++k) {
-    std::vector<EpisodeView> episodes(2);
-    const std::string suffix = "_case" + std::to_string(k);
-    episodes[0] = {"baseline", "baseline (config gains)", 1, true, cases[k]["baseline"],
-                   "trajectory_baseline" + suffix + ".csv", std::nullopt, ""};
-    episodes[1] = {"best", "PSO best", 0, false, cases[k]["best"],
-                   "trajectory_best" + suffix + ".csv", std::nullopt, ""};
-    for (EpisodeView& e : episodes) LoadTrajectory(ctx, e, state);
+    std::vector<EpisodeView> episodes = BaselineAndBest("_case" + std::to_string(k));
+    for (EpisodeView& e : episodes) {
+      e.metrics = cases[k][e.key];
+      LoadTrajectory(ctx, e, state);
+    }
     const std::string name = TextAt(cases[k], "name");
     page.Raw("<h3>Case " + EscapeXml(name) + "</h3>\n<div class=\"grid3\">\n");
     ChartOptions small;
@@ -693,16 +731,7 @@ std::string RunReport(Context& ctx, const json& best, const std::string& best_pr
   if (!metrics) ctx.missing.push_back(why);
   const std::string state = TextAt(best, "state");
 
-  std::vector<EpisodeView> episodes(2);
-  episodes[0].key = "baseline";
-  episodes[0].label = "baseline (config gains)";
-  episodes[0].colour = 1;
-  episodes[0].dashed = true;
-  episodes[0].trajectory_file = "trajectory_baseline.csv";
-  episodes[1].key = "best";
-  episodes[1].label = "PSO best";
-  episodes[1].colour = 0;
-  episodes[1].trajectory_file = "trajectory_best.csv";
+  std::vector<EpisodeView> episodes = BaselineAndBest("");
   for (EpisodeView& e : episodes) {
     if (metrics && metrics->contains(e.key)) e.metrics = metrics->at(e.key);
     LoadTrajectory(ctx, e, state);

@@ -358,7 +358,14 @@ scenario { t_final_s: 300 }
 search { name: "kq1" lower: 0.01 upper: 10 }
 search { name: "kq2" lower: 0.01 upper: 10 }
 cases { name: "start" }
-cases { name: "offset" scenario { initial_q: [5, -5, 1] } }
+cases {
+  name: "offset"
+  scenario { initial_q: [5, -5, 1] }
+  disturbance {
+    phase { start_time_s: 0 }
+    phase { start_time_s: 200 constant: [0.01, 0, 0] }
+  }
+}
 cost { aggregation: MAX }
 optimizer { swarm_size: 8 max_iterations: 4 seed: 3 }
 )";
@@ -386,9 +393,19 @@ optimizer { swarm_size: 8 max_iterations: 4 seed: 3 }
   const XmlNode* table = report.xml.root->FindId("cases");
   ASSERT_NE(table, nullptr);
   EXPECT_EQ(table->FindAll("tr").size(), 4u) << "header, two cases, the aggregate";
+  // Each case's charts mark its own disturbance's phase change (at 200 s), not the first case's.
+  auto phase_lines = [&](const char* id) {
+    const XmlNode* chart = report.xml.root->FindId(id);
+    EXPECT_NE(chart, nullptr) << id;
+    int lines = 0;
+    if (chart == nullptr) return lines;
+    for (const XmlNode* line : chart->FindAll("line")) lines += line->Attr("class") == "vertical";
+    return lines;
+  };
   for (const char* id : {"chart-case1-q1", "chart-case1-q2", "chart-case1-q3"}) {
-    EXPECT_NE(report.xml.root->FindId(id), nullptr) << id;
+    EXPECT_EQ(phase_lines(id), 1) << id;
   }
+  EXPECT_EQ(phase_lines("chart-q1"), 0) << "the first case has no phase change";
   const XmlNode* card = report.xml.root->FindId("card-cost");
   ASSERT_NE(card, nullptr);
   EXPECT_THAT(card->InnerText(), HasSubstr("best max ISE of 2 cases"));
