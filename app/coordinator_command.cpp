@@ -200,7 +200,8 @@ int RunCoordinator(const CoordinatorParams& params) {
   DdsEvaluator& dds_evaluator = **evaluator;
   auto publisher = RunStatusPublisher::Create(*participant, *setup, options->run_id,
                                               options->output_dir,
-                                              [&] { return dds_evaluator.workers_alive(); });
+                                              [&] { return dds_evaluator.workers_alive(); },
+                                              [&] { return dds_evaluator.jobs_by_worker(); });
   if (!publisher.ok()) return Fail(publisher.status());
   if (Status s = (*publisher)->PublishStarting(); !s.ok()) return Fail(s);
 

@@ -232,6 +232,7 @@ int RunSimulate(const SimulateOptions& o) {
       std::error_code ignored;
       std::filesystem::remove(dir / "trajectory_compare.csv", ignored);
     }
+    json["trajectory_units"] = TrajectoryUnitsJson();
     if (Status s = WriteFileAtomically((dir / "metrics.json").string(), json.dump(2) + "\n");
         !s.ok()) {
       return Fail(s);

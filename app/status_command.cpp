@@ -66,11 +66,32 @@ RunView ViewOf(const messages::RunStatusMessage& r) {
   return v;
 }
 
+// Each worker's share of the runs it served: (run id, jobs whose first valid answer was its), from
+// the runs' RunStatus (a coordinator counts them; after a resume from its new session on).
+std::map<std::string, std::vector<std::pair<std::string, uint64_t>>> JobsByWorker(
+    const std::vector<messages::RunStatusMessage>& runs) {
+  std::map<std::string, std::vector<std::pair<std::string, uint64_t>>> out;
+  for (const messages::RunStatusMessage& r : runs) {
+    for (const messages::WorkerJobs& w : r.workers) out[w.worker_id].emplace_back(r.run_id, w.jobs_done);
+  }
+  return out;
+}
+
+std::string RunJobsText(const std::vector<std::pair<std::string, uint64_t>>& shares) {
+  std::string text;
+  for (const auto& [run, jobs] : shares) {
+    if (!text.empty()) text += ", ";
+    text += run + ": " + std::to_string(jobs);
+  }
+  return text.empty() ? "-" : text;
+}
+
 int RunStatusCommand(const StatusCommandOptions& o) {
   auto participant = CreateQueryParticipant(o.domain, o.security);
   if (!participant.ok()) return Fail(participant.status());
   auto snapshot = ReadDomain(*participant, o.timeout_s, "", true);
   if (!snapshot.ok()) return Fail(snapshot.status());
+  const auto jobs_by_worker = JobsByWorker(snapshot->runs);
   if (o.json) {
     nlohmann::json j;
     j["runs"] = nlohmann::json::array();
@@ -79,6 +100,10 @@ int RunStatusCommand(const StatusCommandOptions& o) {
       nlohmann::json gains = nlohmann::json::object();
       for (size_t i = 0; i < r.gain_names.size() && i < r.best_gains.size(); ++i) {
         gains[r.gain_names[i]] = r.best_gains[i];
+      }
+      nlohmann::json served = nlohmann::json::array();
+      for (const messages::WorkerJobs& w : r.workers) {
+        served.push_back({{"name", w.worker_id}, {"jobs_done", w.jobs_done}});
       }
       j["runs"].push_back({{"run_id", r.run_id},
                            {"iteration", r.iteration},
@@ -97,6 +122,7 @@ int RunStatusCommand(const StatusCommandOptions& o) {
                            {"cache_hits_per_s", v.cache_hits_per_s},
                            {"eta_s", v.eta_s ? nlohmann::json(*v.eta_s) : nlohmann::json()},
                            {"workers_alive", r.workers_alive},
+                           {"workers", served},
                            {"results_dir", r.results_dir},
                            {"host", r.host},
                            {"pid", r.pid},
@@ -105,6 +131,10 @@ int RunStatusCommand(const StatusCommandOptions& o) {
     if (snapshot->workers_not_permitted) j["workers_not_permitted"] = true;
     j["workers"] = nlohmann::json::array();
     for (const messages::WorkerStatusMessage& w : snapshot->workers) {
+      nlohmann::json runs = nlohmann::json::array();
+      if (auto it = jobs_by_worker.find(w.worker_id); it != jobs_by_worker.end()) {
+        for (const auto& [run, jobs] : it->second) runs.push_back({{"run_id", run}, {"jobs_done", jobs}});
+      }
       j["workers"].push_back({{"name", w.worker_id},
                               {"host", w.host},
                               {"pid", w.pid},
@@ -115,6 +145,7 @@ int RunStatusCommand(const StatusCommandOptions& o) {
                               {"running", std::min(w.busy, w.threads)},
                               {"jobs_done", w.jobs_done},
                               {"tasks_done", w.jobs_done},  // its protocol-1 name, kept for scripts
+                              {"runs", runs},  // its jobs for each run listed above
                               {"state", messages::ToString(w.state)}});
     }
     std::printf("%s\n", j.dump(2).c_str());
@@ -156,15 +187,18 @@ int RunStatusCommand(const StatusCommandOptions& o) {
   std::printf("workers on domain %d: %zu\n", o.domain, snapshot->workers.size());
   if (!snapshot->workers.empty()) {
     // RUNNING: episodes on its threads now; IN HAND: jobs it holds, queued and running (at
-    // most SLOTS unless a coordinator overcommits).
-    std::printf("  %-28s %-20s %7s %7s %5s %7s %10s %-8s\n", "NAME", "HOST", "THREADS", "RUNNING",
-                "SLOTS", "IN HAND", "DONE", "STATE");
+    // most SLOTS unless a coordinator overcommits); DONE: jobs since it started, for any run;
+    // FOR RUNS: its jobs for each run listed above.
+    std::printf("  %-28s %-20s %7s %7s %5s %7s %10s %-8s %s\n", "NAME", "HOST", "THREADS",
+                "RUNNING", "SLOTS", "IN HAND", "DONE", "STATE", "FOR RUNS");
   }
   for (const messages::WorkerStatusMessage& w : snapshot->workers) {
-    std::printf("  %-28s %-20s %7u %7u %5u %7u %10llu %-8s\n", w.worker_id.c_str(),
+    const auto it = jobs_by_worker.find(w.worker_id);
+    std::printf("  %-28s %-20s %7u %7u %5u %7u %10llu %-8s %s\n", w.worker_id.c_str(),
                 w.host.c_str(), w.threads, std::min(w.busy, w.threads), w.slots, w.busy,
                 static_cast<unsigned long long>(w.jobs_done),
-                std::string(messages::ToString(w.state)).c_str());
+                std::string(messages::ToString(w.state)).c_str(),
+                RunJobsText(it == jobs_by_worker.end() ? decltype(it->second){} : it->second).c_str());
   }
   return 0;
 }

@@ -156,6 +156,8 @@ std::string DdsStats::ToJson() const {
   j["dropped_total"] = s.dropped_total();
   j["dropped"] = nlohmann::json::object();
   for (const auto& [reason, count] : s.dropped) j["dropped"][reason] = count;
+  j["accepted_by_worker"] = nlohmann::json::object();
+  for (const auto& [worker, count] : s.accepted_by_worker) j["accepted_by_worker"][worker] = count;
   return j.dump(2) + "\n";
 }
 
@@ -538,6 +540,17 @@ std::string DdsEvaluator::Describe() const {
 }
 
 int DdsEvaluator::workers_alive() const { return impl_->registry.ReadyCount(); }
+
+std::vector<messages::WorkerJobs> DdsEvaluator::jobs_by_worker() const {
+  std::vector<messages::WorkerJobs> out;
+  for (const auto& [worker, count] : impl_->scheduler.stats().accepted_by_worker) {
+    out.push_back({worker, static_cast<uint64_t>(count)});
+  }
+  std::stable_sort(out.begin(), out.end(), [](const auto& a, const auto& b) {
+    return a.jobs_done > b.jobs_done;
+  });
+  return out;
+}
 
 DdsStats DdsEvaluator::stats() const {
   DdsStats s;

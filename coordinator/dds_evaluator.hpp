@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "common/dds/messages/run_status.hpp"
 #include "common/dds/participant.hpp"
 #include "common/status.hpp"
 #include "coordinator/dds/task_scheduler.hpp"
@@ -80,6 +81,9 @@ class DdsEvaluator final : public Evaluator {
 
   /// Ready workers as of the last Evaluate.
   int workers_alive() const;
+  /// Each worker's accepted results in this session, most first (on the run's thread only, like
+  /// workers_alive).
+  std::vector<messages::WorkerJobs> jobs_by_worker() const;
   DdsStats stats() const;
 
   struct Impl;

@@ -36,11 +36,13 @@ struct RunStatusPublisher::Impl {
   static constexpr std::chrono::milliseconds kMinInterval{100};
 
   Impl(messages::TopicOf<messages::RunStatusMessage> t, dds::Publisher p,
-       messages::RunStatusWriter w, std::function<int()> alive)
+       messages::RunStatusWriter w, std::function<int()> alive,
+       std::function<std::vector<messages::WorkerJobs>()> jobs)
       : topic(std::move(t)),
         publisher(std::move(p)),
         writer(std::move(w)),
-        workers_alive(std::move(alive)) {}
+        workers_alive(std::move(alive)),
+        worker_jobs(std::move(jobs)) {}
   ~Impl() {
     {
       std::lock_guard lock(mutex);
@@ -54,6 +56,7 @@ struct RunStatusPublisher::Impl {
   dds::Publisher publisher;
   messages::RunStatusWriter writer;
   std::function<int()> workers_alive;
+  std::function<std::vector<messages::WorkerJobs>()> worker_jobs;
   size_t scenarios = 1;
 
   std::mutex mutex;
@@ -76,9 +79,15 @@ struct RunStatusPublisher::Impl {
     status.elapsed_s = elapsed_s;
   }
 
-  // On the run's thread only: workers_alive reads the evaluator's registry.
+  // On the run's thread only: both read the evaluator's registry and scheduler.
   void CountWorkers() {
     status.workers_alive = workers_alive ? static_cast<uint32_t>(workers_alive()) : 0;
+    if (worker_jobs) {
+      status.workers = worker_jobs();
+      if (status.workers.size() > messages::kMaxRunWorkers) {
+        status.workers.resize(messages::kMaxRunWorkers);
+      }
+    }
   }
 
   // Caller holds mutex.
@@ -116,7 +125,8 @@ struct RunStatusPublisher::Impl {
 
 Expected<std::unique_ptr<RunStatusPublisher>> RunStatusPublisher::Create(
     const dds::Participant& participant, const RunSetup& setup, const std::string& run_id,
-    const std::string& results_dir, std::function<int()> workers_alive) {
+    const std::string& results_dir, std::function<int()> workers_alive,
+    std::function<std::vector<messages::WorkerJobs>()> worker_jobs) {
   auto topic = messages::CreateTopic<messages::RunStatusMessage>(participant);
   if (!topic.ok()) return topic.status();
   auto publisher = participant.CreatePublisher();
@@ -124,7 +134,7 @@ Expected<std::unique_ptr<RunStatusPublisher>> RunStatusPublisher::Create(
   auto writer = messages::RunStatusWriter::Create(*publisher, *topic, dds::RunStatusQos());
   if (!writer.ok()) return writer.status();
   auto impl = std::make_unique<Impl>(std::move(*topic), std::move(*publisher), std::move(*writer),
-                                     std::move(workers_alive));
+                                     std::move(workers_alive), std::move(worker_jobs));
   messages::RunStatusMessage& s = impl->status;
   s.run_id = run_id;
   s.protocol = messages::kProtocol;

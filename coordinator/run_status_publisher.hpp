@@ -6,7 +6,9 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
+#include "common/dds/messages/run_status.hpp"
 #include "common/dds/participant.hpp"
 #include "common/status.hpp"
 #include "coordinator/run_setup.hpp"
@@ -16,11 +18,13 @@ namespace dptune {
 
 class RunStatusPublisher final : public RunObserver {
  public:
-  /// workers_alive is asked on every write (may be empty). results_dir is shown by `dptune
-  /// status` (made absolute here). participant must outlive this.
+  /// workers_alive and worker_jobs (each worker's jobs for this run) are asked on every
+  /// iteration (either may be empty). results_dir is shown by `dptune status` (made absolute
+  /// here). participant must outlive this.
   static Expected<std::unique_ptr<RunStatusPublisher>> Create(
       const dds::Participant& participant, const RunSetup& setup, const std::string& run_id,
-      const std::string& results_dir, std::function<int()> workers_alive);
+      const std::string& results_dir, std::function<int()> workers_alive,
+      std::function<std::vector<messages::WorkerJobs>()> worker_jobs = {});
   ~RunStatusPublisher() override;
 
   /// RUN_RUNNING after an iteration: at most one sample per 100 ms, an iteration that comes

@@ -220,6 +220,26 @@ sim::Trajectory EverySample(const sim::Trajectory& in, size_t every) {
   return out;
 }
 
+nlohmann::json TrajectoryUnitsJson() {
+  nlohmann::json u = nlohmann::json::object();
+  u["t"] = "s";
+  u["q1"] = u["q2"] = "m";
+  u["q3"] = "rad";
+  // p = M nu with the scaled M: the scaled force unit times seconds.
+  u["p1"] = u["p2"] = "m*g*s";
+  u["p3"] = "m*g*L*s";
+  for (const char* prefix : {"tau", "tau_cmd", "b"}) {
+    const std::string p(prefix);
+    u[p + "1"] = u[p + "2"] = "m*g";
+    u[p + "3"] = "m*g*L";
+  }
+  // z3 = -int T^T C e dt (Eq. 7 with Psi = e^T C e / 2, Eq. 13): the error's unit times seconds,
+  // times the unit of the potential's gain C.
+  u["z3_1"] = u["z3_2"] = "C*m*s";
+  u["z3_3"] = "C*rad*s";
+  return u;
+}
+
 Status WriteTrajectoryCsv(const std::string& path, const sim::Trajectory& tr) {
   // The commanded force only exists (and gets its columns) when thruster limits are configured.
   const bool commanded = !tr.tau_commanded.empty() && tr.tau_commanded.size() == tr.t.size();

@@ -49,6 +49,13 @@ std::string SummaryToText(const EpisodeSummary& summary);
 /// b1..b3 (the disturbance, earth frame) when the trajectory holds it.
 Status WriteTrajectoryCsv(const std::string& path, const sim::Trajectory& trajectory);
 
+/// The unit of every column WriteTrajectoryCsv may write (metrics.json "trajectory_units"; the
+/// header keeps its plain names, which scripts read): t "s", q1/q2 "m", q3 "rad"; forces in the
+/// model's scaled units (docs/sea-states.md, "Units"): "m*g" for the surge and sway force,
+/// "m*g*L" for the yaw moment; p in those times s; z3 (Eq. 7) "C*m*s" / "C*rad*s", C the
+/// potential's gain (Eq. 13).
+nlohmann::json TrajectoryUnitsJson();
+
 /// Every `every`-th sample of `in` (the first included), every column; every >= 1.
 sim::Trajectory EverySample(const sim::Trajectory& in, size_t every);
 

@@ -415,6 +415,7 @@ std::vector<Drop> TaskScheduler::OnResult(const messages::ResultMessage& r, Time
     j->done = true;
     --remaining_;
     ++stats_.results_accepted;
+    ++stats_.accepted_by_worker[r.worker_id];
     // A job takes at least the 1 us the worker's clock resolves (a zero-cost fake episode
     // reports 0): the mean never decays to "unknown".
     const double elapsed = std::max(static_cast<double>(e.elapsed_us), 1.0) * 1e-6;

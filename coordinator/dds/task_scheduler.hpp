@@ -60,6 +60,8 @@ struct SchedulerStats {
   /// Job entries of dropped answers, by reason (foreign_run, spec_hash, session, unknown_task,
   /// worker, attempt, gains_mismatch, status, cost, malformed).
   std::map<std::string, int64_t> dropped;
+  /// results_accepted by the worker that answered first (their sum is results_accepted).
+  std::map<std::string, int64_t> accepted_by_worker;
 
   int64_t dropped_total() const;
   int64_t reissued() const { return reissued_lost + reissued_deadline + reissued_error; }

@@ -61,6 +61,13 @@ TEST(SimulateCliTest, OutputDirectoryHoldsTrajectoryAndMetrics) {
   std::ifstream metrics(dir + "/metrics.json");
   const auto j = nlohmann::json::parse(metrics);
   EXPECT_EQ(j["status"], "ok");
+  // Every column of the header has its unit in metrics.json (issue 13, item 12).
+  std::stringstream columns(header);
+  for (std::string column; std::getline(columns, column, ',');) {
+    EXPECT_TRUE(j["trajectory_units"].contains(column)) << column;
+  }
+  EXPECT_EQ(j["trajectory_units"]["q3"], "rad");
+  EXPECT_EQ(j["trajectory_units"]["tau3"], "m*g*L");
   // --sample-dt sets the grid; the metrics do not depend on it (they use the recorded 0.01 s).
   const CliResult coarse = RunDptune("simulate --sample-dt 1 -o " + dir);
   ASSERT_EQ(coarse.exit_code, 0) << coarse.err;

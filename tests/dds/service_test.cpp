@@ -223,10 +223,20 @@ TEST_F(DdsServiceTest, ARunIsWatchableFromAnotherShellAndAPrivateOneIsNot) {
     EXPECT_EQ(r["best_gains"].size(), 3u) << r.dump();
     EXPECT_EQ(r["results_dir"], fs::absolute(out).string());
     EXPECT_EQ(r["workers_alive"], 1);
+    // Its worker's share of it: two iterations were done, all by that one worker.
+    ASSERT_EQ(r["workers"].size(), 1u) << r.dump();
+    EXPECT_EQ(r["workers"][0]["name"], "local-" + std::to_string(open.pid()) + "-0");
+    EXPECT_GE(r["workers"][0]["jobs_done"].get<int64_t>(), 2 * 4) << r.dump();
+    EXPECT_LE(r["workers"][0]["jobs_done"].get<uint64_t>(), r["simulated"].get<uint64_t>());
   }
   for (const auto& w : j["workers"]) {
     EXPECT_LE(w["running"].get<int>(), w["threads"].get<int>()) << w.dump();
     EXPECT_EQ(w["in_hand"], w["busy"]) << w.dump();
+    if (w["name"] == "local-" + std::to_string(open.pid()) + "-0") {
+      ASSERT_EQ(w["runs"].size(), 1u) << w.dump();
+      EXPECT_EQ(w["runs"][0]["run_id"], open_id);
+      EXPECT_GT(w["runs"][0]["jobs_done"].get<int64_t>(), 0) << w.dump();
+    }
   }
   EXPECT_NE(waiting_text.find("waiting-" + pid), std::string::npos) << waiting_text;
   const size_t row = waiting_text.find("waiting-" + pid);

@@ -16,6 +16,7 @@ static_assert(kMaxPath == dptune_v2_MAX_PATH);
 static_assert(kMaxConfig == dptune_v2_MAX_CONFIG);
 static_assert(kMaxReadySessions == dptune_v2_MAX_READY_SESSIONS);
 static_assert(kMaxBatch == dptune_v2_MAX_BATCH);
+static_assert(kMaxRunWorkers == dptune_v2_MAX_RUN_WORKERS);
 static_assert(dptune_v2_MAX_BATCH_GAINS == dptune_v2_MAX_BATCH * dptune_v2_MAX_GAINS);
 
 uint64_t GainsHash(const double* values, size_t n) {

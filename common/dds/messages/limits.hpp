@@ -16,6 +16,8 @@ inline constexpr size_t kMaxPath = 255;
 inline constexpr size_t kMaxConfig = 16384;
 inline constexpr size_t kMaxReadySessions = 64;
 inline constexpr size_t kMaxBatch = 64;
+/// Workers a RunStatus lists with their jobs.
+inline constexpr size_t kMaxRunWorkers = 256;
 /// Worker capacity bounds a WorkerStatus may announce.
 inline constexpr uint32_t kMaxThreads = 4096;
 inline constexpr uint32_t kMaxSlots = 65536;

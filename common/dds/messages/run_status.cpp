@@ -1,5 +1,7 @@
 #include "common/dds/messages/run_status.hpp"
 
+#include <algorithm>
+
 #include "common/dds/messages/endpoint_impl.hpp"
 #include "common/dds/messages/limits.hpp"
 
@@ -19,6 +21,13 @@ Status Check(const RunStatusMessage& m) {
   }
   if (m.gain_names.size() > kMaxGains) {
     return Malformed("run_status gain_names", "more than " + std::to_string(kMaxGains));
+  }
+  for (const WorkerJobs& w : m.workers) {
+    if (w.worker_id.empty()) return Malformed("run_status workers", "an empty worker id");
+    if (w.worker_id.size() > kMaxId) {
+      return Malformed("run_status workers", "a worker id of " + std::to_string(w.worker_id.size()) +
+                                                 " characters, allowed " + std::to_string(kMaxId));
+    }
   }
   return Status::Ok();
 }
@@ -83,8 +92,23 @@ Status Encode(const RunStatusMessage& m, dptune_v2_RunStatus& out) {
     return s;
   }
   out.pid = m.pid;
-  return dds::CopyString(out.results_dir, std::string_view(m.results_dir).substr(0, kMaxPath),
-                         "run_status results_dir");
+  if (Status s = dds::CopyString(out.results_dir,
+                                 std::string_view(m.results_dir).substr(0, kMaxPath),
+                                 "run_status results_dir");
+      !s.ok()) {
+    return s;
+  }
+  std::vector<dptune_v2_WorkerJobs> workers(std::min(m.workers.size(), kMaxRunWorkers));
+  for (size_t i = 0; i < workers.size(); ++i) {
+    if (Status s = dds::CopyString(workers[i].worker_id, m.workers[i].worker_id,
+                                   "run_status workers");
+        !s.ok()) {
+      return s;
+    }
+    workers[i].jobs_done = m.workers[i].jobs_done;
+  }
+  return dds::AssignSequence(out.workers, std::span<const dptune_v2_WorkerJobs>(workers),
+                             dptune_v2_MAX_RUN_WORKERS, "run_status workers");
 }
 
 RunStatusMessage::Key DecodeKey(const dptune_v2_RunStatus& s) {
@@ -138,6 +162,14 @@ Expected<RunStatusMessage> Decode(const dptune_v2_RunStatus& s) {
   m.updated_unix_ms = s.updated_unix_ms;
   m.seed = s.seed;
   m.pid = s.pid;
+  auto workers = ReceivedSpan(s.workers, dptune_v2_MAX_RUN_WORKERS, "run_status workers");
+  if (!workers.ok()) return workers.status();
+  m.workers.reserve(workers->size());
+  for (const dptune_v2_WorkerJobs& w : *workers) {
+    auto worker = ReceivedString(w.worker_id, "run_status workers", true);
+    if (!worker.ok()) return worker.status();
+    m.workers.push_back({std::move(*worker), w.jobs_done});
+  }
   if (Status st = Check(m); !st.ok()) return st;
   return m;
 }

@@ -17,6 +17,14 @@ enum class RunState { kStarting, kRunning, kFinished, kFailed, kInterrupted };
 /// "starting", "running", "finished", "failed", "interrupted".
 std::string_view ToString(RunState state);
 
+/// A worker's share of a run: the jobs whose first valid answer came from it.
+struct WorkerJobs {
+  std::string worker_id;
+  uint64_t jobs_done = 0;
+
+  bool operator==(const WorkerJobs&) const = default;
+};
+
 struct RunStatusMessage {
   struct Key {
     std::string run_id;
@@ -41,6 +49,9 @@ struct RunStatusMessage {
   std::string host;
   int32_t pid = 0;
   std::string results_dir;
+  /// The workers that answered this coordinator session's jobs, most first, at most
+  /// kMaxRunWorkers (Encode keeps the first kMaxRunWorkers).
+  std::vector<WorkerJobs> workers;
 };
 
 /// Strings longer than their bound are refused, except stop_reason and results_dir, which are
@@ -48,7 +59,8 @@ struct RunStatusMessage {
 Status Encode(const RunStatusMessage& m, dptune_v2_RunStatus& out);
 Status EncodeKey(const RunStatusMessage::Key& key, dptune_v2_RunStatus& out);
 /// Checks every field: strings bounded, the run id not empty, best_gains within kMaxGains and as
-/// many names (or no gains yet), a state in the enum (read as its integer).
+/// many names (or no gains yet), a state in the enum (read as its integer), worker ids not empty
+/// and within kMaxId.
 Expected<RunStatusMessage> Decode(const dptune_v2_RunStatus& s);
 RunStatusMessage::Key DecodeKey(const dptune_v2_RunStatus& s);
 

@@ -74,6 +74,9 @@ void CheckInvariants(const TaskScheduler& s) {
   EXPECT_EQ(st.answered,
             st.results_accepted + st.duplicates + st.late + st.error_answers + st.dropped_total())
       << "answered = accepted + duplicates + late + errors + dropped";
+  int64_t by_worker = 0;
+  for (const auto& [worker, count] : st.accepted_by_worker) by_worker += count;
+  EXPECT_EQ(by_worker, st.results_accepted) << "accepted = the sum of each worker's share";
 }
 
 /// A scheduler and a recording send function.
@@ -147,6 +150,7 @@ TEST(TaskSchedulerTest, AGenerationCompletesInJobOrderWhateverTheWorkers) {
     ASSERT_TRUE(h.scheduler.GenerationDone()) << workers;
     EXPECT_EQ(Costs(h.scheduler.TakeResults()), Expected(30)) << workers;
     EXPECT_EQ(h.scheduler.stats().results_accepted, 30);
+    EXPECT_EQ(h.scheduler.stats().accepted_by_worker.size(), static_cast<size_t>(workers));
     EXPECT_EQ(h.scheduler.stats().first_issues, 30);
     EXPECT_EQ(h.scheduler.stats().reissued(), 0);
     CheckInvariants(h.scheduler);
@@ -329,6 +333,7 @@ TEST(TaskSchedulerTest, ASlowWorkerPastItsDeadlineIsReissuedAndItsLateAnswerWins
   EXPECT_TRUE(h.AnswerAll(kT0 + 12s).empty());
   EXPECT_EQ(h.scheduler.stats().duplicates, 1);
   EXPECT_EQ(h.scheduler.stats().reissued_deadline, 1);
+  EXPECT_EQ(h.scheduler.stats().accepted_by_worker.at("slow"), 1) << "the duplicate is not counted";
   EXPECT_EQ(Costs(h.scheduler.TakeResults()), Expected(1));
   CheckInvariants(h.scheduler);
 }

@@ -295,6 +295,7 @@ TEST(CodecTest, RunStatusRoundTripsAndCutsWhatIsForPeople) {
   s.host = "h";
   s.pid = 4;
   s.results_dir = "/results/paper";
+  s.workers = {{"w-1", 60}, {"w-2", 30}};
   auto back = RoundTrip(s);
   ASSERT_TRUE(back.ok()) << back.status().message();
   EXPECT_EQ(back->state, RunState::kInterrupted);
@@ -303,8 +304,22 @@ TEST(CodecTest, RunStatusRoundTripsAndCutsWhatIsForPeople) {
   EXPECT_EQ(back->gain_names, s.gain_names);
   EXPECT_EQ(back->episodes, 270u);
   EXPECT_EQ(back->results_dir, "/results/paper");
-  s.best_gains = {1.0};
+  EXPECT_EQ(back->workers, s.workers);
   dds::Sample<dptune_v2_RunStatus> wire;
+  // More workers than a sample lists: the first kMaxRunWorkers (the publisher sorts, most first).
+  RunStatusMessage many = s;
+  many.workers.clear();
+  for (size_t i = 0; i < kMaxRunWorkers + 3; ++i) many.workers.push_back({"w" + std::to_string(i), i});
+  back = RoundTrip(many);
+  ASSERT_TRUE(back.ok()) << back.status().message();
+  ASSERT_EQ(back->workers.size(), kMaxRunWorkers);
+  EXPECT_EQ(back->workers.back().worker_id, "w" + std::to_string(kMaxRunWorkers - 1));
+  RunStatusMessage bad = s;
+  bad.workers = {{"", 1}};
+  EXPECT_THAT(Encode(bad, wire.get()).message(), HasSubstr("run_status workers: an empty worker id"));
+  bad.workers = {{std::string(kMaxId + 1, 'w'), 1}};
+  EXPECT_THAT(Encode(bad, wire.get()).message(), HasSubstr("allowed 63"));
+  s.best_gains = {1.0};
   EXPECT_THAT(Encode(s, wire.get()).message(), HasSubstr("2 names for 1 gains"));
 }
 
