@@ -19,8 +19,10 @@ struct WorkerCommandOptions {
 
 // Benchmarks of the coordinator and the transport (bench/dds_bench.sh): instead of an episode, a
 // busy wait of `us` microseconds and a synthetic cost (the squared distance of the gains from 1).
+// It never prunes (the cost bound is ignored: the whole cost is known at once).
 EpisodeFunction FakeEpisode(int64_t us) {
-  return [us](const sim::EpisodeSpec&, std::span<const std::string>, std::span<const double> gains) {
+  return [us](const sim::EpisodeSpec&, std::span<const std::string>, std::span<const double> gains,
+              const CostBound&) {
     const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(us);
     while (std::chrono::steady_clock::now() < until) {
     }

@@ -56,6 +56,10 @@ Expected<std::vector<ScenarioSpec>> ToScenarios(const pb::RunConfig& config,
                                                 const std::string& source);
 
 /// Converts and validates the search space against the controller's needs.
+/// The integral an episode's cost bound applies to (exact pruning): the first of cost.objectives,
+/// ISE when it is empty. Precondition: CheckConfigValues passed.
+sim::CostIntegral CostBoundIntegral(const pb::RunConfig& config);
+
 Expected<std::vector<SearchParameter>> ToSearchSpace(const pb::RunConfig& config,
                                                      const std::string& source);
 

@@ -1,8 +1,15 @@
 #include "coordinator/caching_evaluator.hpp"
 
+#include <algorithm>
 #include <bit>
 
 namespace dptune {
+
+bool CachingEvaluator::Answers(const CandidateEvaluation& cached, const EvaluationJob& job) {
+  // A pruned entry holds the objective's value where it stopped: a lower bound of the full one.
+  return cached.status != sim::EpisodeStatus::kPruned ||
+         IntegralValue(cached, job.bound_on) >= job.cost_bound;
+}
 
 CachingEvaluator::Key CachingEvaluator::KeyOf(const EvaluationJob& job) {
   Key key(job.values.size() + 1);
@@ -15,6 +22,13 @@ void CachingEvaluator::Insert(const EvaluationJob& job, const CandidateEvaluatio
   cache_[KeyOf(job)] = evaluation;
 }
 
+void CachingEvaluator::MarkPruned(const EvaluationJob& job) {
+  auto it = cache_.find(KeyOf(job));
+  if (it != cache_.end() && it->second.status == sim::EpisodeStatus::kOk) {
+    it->second.status = sim::EpisodeStatus::kPruned;
+  }
+}
+
 Expected<std::vector<CandidateEvaluation>> CachingEvaluator::Evaluate(
     std::span<const EvaluationJob> jobs) {
   std::vector<CandidateEvaluation> results(jobs.size());
@@ -24,7 +38,7 @@ Expected<std::vector<CandidateEvaluation>> CachingEvaluator::Evaluate(
   std::vector<int64_t> source(jobs.size(), -1);
   for (size_t i = 0; i < jobs.size(); ++i) {
     Key key = KeyOf(jobs[i]);
-    if (auto it = cache_.find(key); it != cache_.end()) {
+    if (auto it = cache_.find(key); it != cache_.end() && Answers(it->second, jobs[i])) {
       results[i] = it->second;
       results[i].cached = true;
       ++hits_;
@@ -36,6 +50,9 @@ Expected<std::vector<CandidateEvaluation>> CachingEvaluator::Evaluate(
       to_run_keys.push_back(std::move(key));
       ++misses_;
     } else {
+      // Simulated once, with the highest bound of its copies: its answer serves each of them.
+      EvaluationJob& first = to_run[it->second];
+      first.cost_bound = std::max(first.cost_bound, jobs[i].cost_bound);
       ++hits_;
     }
     source[i] = static_cast<int64_t>(it->second);

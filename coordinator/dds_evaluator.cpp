@@ -431,7 +431,7 @@ struct DdsEvaluator::Impl {
         return Internal("candidate with " + std::to_string(c.values.size()) +
                         " gains, expected " + std::to_string(scheduler_dimension));
       }
-      jobs.push_back({c.values, static_cast<uint32_t>(c.scenario)});
+      jobs.push_back({c.values, static_cast<uint32_t>(c.scenario), c.cost_bound, c.bound_on});
     }
     if (!started) {
       if (Status s = WaitForMinWorkers(); !s.ok()) return s;

@@ -2,12 +2,14 @@
 /// The one evaluation seam between the optimiser and whatever runs the episodes (STYLE.md, after
 /// pagmo2's bfe): in-process threads or DDS workers. Everything upstream is tested without DDS.
 
+#include <limits>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "common/status.hpp"
 #include "worker/candidate.hpp"
+#include "worker/sim/episode.hpp"
 
 namespace dptune {
 
@@ -16,6 +18,12 @@ namespace dptune {
 struct EvaluationJob {
   std::vector<double> values;
   int scenario = 0;
+  /// The episode may stop (sim::EpisodeStatus::kPruned) once the running value of the run's
+  /// objective reaches this (exact pruning, docs/pruning.md); +inf: run to the end.
+  double cost_bound = std::numeric_limits<double>::infinity();
+  /// The integral cost_bound applies to: the run's objective (a DDS worker takes it from the
+  /// run's config, which says the same).
+  sim::CostIntegral bound_on = sim::CostIntegral::kSquaredError;
 };
 
 class Evaluator {
@@ -24,7 +32,8 @@ class Evaluator {
 
   /// Evaluates a batch of jobs and returns one evaluation per job, in the input order. A failed
   /// episode is a result (status, +inf cost), not an error; an error Status means the evaluator
-  /// cannot go on.
+  /// cannot go on. A job with a finite cost_bound may come back pruned: its objective's value is
+  /// then >= cost_bound (a lower bound of the full episode's).
   virtual Expected<std::vector<CandidateEvaluation>> Evaluate(
       std::span<const EvaluationJob> jobs) = 0;
 

@@ -18,7 +18,8 @@ Expected<std::vector<CandidateEvaluation>> LocalEvaluator::Evaluate(
     DPTUNE_CHECK(j.scenario >= 0 && static_cast<size_t>(j.scenario) < scenarios_.size());
   }
   pool_.ParallelFor(jobs.size(), [&](size_t i) {
-    results[i] = EvaluateCandidate(scenarios_[jobs[i].scenario], names_, jobs[i].values);
+    results[i] = EvaluateCandidate(scenarios_[jobs[i].scenario], names_, jobs[i].values,
+                                   {jobs[i].cost_bound, jobs[i].bound_on});
     results[i].worker = "local";
   });
   return results;

@@ -182,6 +182,7 @@ Expected<RunSetup> MakeRunSetup(pb::RunConfig config, const std::string& source,
     }
   }
   setup.cache = !config.optimizer().has_cache() || config.optimizer().cache();
+  setup.prune = !config.optimizer().has_prune() || config.optimizer().prune();
   setup.config_hash = ConfigHash(config);
   setup.config = std::move(config);
   setup.source = source;

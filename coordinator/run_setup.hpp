@@ -31,6 +31,9 @@ struct RunSetup {
   pso::SwarmOptions swarm;
   pso::IslandOptions islands;  ///< optimizer.islands / migration_interval (K = 1: one swarm)
   bool cache = true;
+  /// optimizer.prune (default on): episodes get their particle's personal best as a cost bound.
+  /// Never in a multi-objective run.
+  bool prune = true;
 
   bool multi_objective() const { return objectives.size() >= 2; }
   /// The scenarios' episodes, in order (what an evaluator runs jobs of).

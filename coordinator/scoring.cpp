@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "common/check.hpp"
+
 namespace dptune {
 
 void AppendExactNumber(std::string& out, double v) {
@@ -30,18 +32,23 @@ std::string ExactNumber(double v) {
 
 Expected<std::vector<ScoredCandidate>> ScoreCandidates(
     const RunSetup& setup, Evaluator& evaluator,
-    const std::vector<std::vector<double>>& candidates) {
+    const std::vector<std::vector<double>>& candidates, std::span<const double> bounds) {
+  DPTUNE_CHECK(bounds.empty() || bounds.size() == candidates.size());
   const size_t scenarios = setup.scenarios.size();
+  std::vector<double> weights(scenarios);
+  for (size_t s = 0; s < scenarios; ++s) weights[s] = setup.scenarios[s].weight;
   std::vector<EvaluationJob> jobs;
   jobs.reserve(candidates.size() * scenarios);
-  for (const std::vector<double>& c : candidates) {
-    for (size_t s = 0; s < scenarios; ++s) jobs.push_back({c, static_cast<int>(s)});
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    for (size_t s = 0; s < scenarios; ++s) {
+      EvaluationJob& job = jobs.emplace_back(EvaluationJob{candidates[i], static_cast<int>(s)});
+      job.bound_on = IntegralOf(setup.objectives.front());
+      if (!bounds.empty()) job.cost_bound = ScenarioBound(setup.aggregation, s, weights, bounds[i]);
+    }
   }
   auto evaluated = evaluator.Evaluate(jobs);
   if (!evaluated.ok()) return evaluated.status();
 
-  std::vector<double> weights(scenarios);
-  for (size_t s = 0; s < scenarios; ++s) weights[s] = setup.scenarios[s].weight;
   std::vector<ScoredCandidate> scored(candidates.size());
   std::vector<double> values(scenarios);
   for (size_t i = 0; i < candidates.size(); ++i) {
@@ -51,7 +58,15 @@ Expected<std::vector<ScoredCandidate>> ScoreCandidates(
     out.worker = first[0].worker;
     for (size_t s = 0; s < scenarios; ++s) {
       out.cached = out.cached && first[s].cached;
-      if (out.status == sim::EpisodeStatus::kOk) out.status = first[s].status;
+      if (!first[s].cached) {
+        out.rhs_evaluations += first[s].rhs_evaluations;
+        if (first[s].status == sim::EpisodeStatus::kPruned) ++out.episodes_pruned;
+      }
+      // Pruned wins (a resume refills a pruned row's cases as pruned), then the first failure.
+      if (out.status == sim::EpisodeStatus::kPruned) continue;
+      if (first[s].status == sim::EpisodeStatus::kPruned || out.status == sim::EpisodeStatus::kOk) {
+        out.status = first[s].status;
+      }
     }
     const std::span<const CandidateEvaluation> evaluations(first, scenarios);
     for (size_t k = 0; k < setup.objectives.size(); ++k) {

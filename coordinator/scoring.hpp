@@ -19,15 +19,21 @@ namespace dptune {
 struct ScoredCandidate {
   std::vector<double> objectives;    ///< one per RunSetup::objectives, aggregated over scenarios
   std::vector<double> per_scenario;  ///< objectives[0]'s value in each scenario
-  sim::EpisodeStatus status = sim::EpisodeStatus::kOk;  ///< ok, or the first scenario's failure
+  /// pruned when any scenario was (objectives[0] is then a lower bound, >= the candidate's bound,
+  /// or +inf when another scenario failed); else the first scenario's failure; else ok.
+  sim::EpisodeStatus status = sim::EpisodeStatus::kOk;
   bool cached = false;               ///< every job was answered by the cache
+  int64_t rhs_evaluations = 0;       ///< of its jobs that were simulated (not cache hits)
+  int episodes_pruned = 0;           ///< its jobs simulated that stopped at their bound
   std::string worker;                ///< who ran the first scenario
 };
 
-/// Evaluates candidates x scenarios through `evaluator` and aggregates.
+/// Evaluates candidates x scenarios through `evaluator` and aggregates. bounds (empty, or one per
+/// candidate): candidate i's scenarios may stop once objectives[0] is sure to reach bounds[i]
+/// (each scenario gets ScenarioBound; +inf: no pruning).
 Expected<std::vector<ScoredCandidate>> ScoreCandidates(
     const RunSetup& setup, Evaluator& evaluator,
-    const std::vector<std::vector<double>>& candidates);
+    const std::vector<std::vector<double>>& candidates, std::span<const double> bounds = {});
 
 /// An objective over a candidate's scenarios as the run scores it: the one scenario's value, or
 /// their aggregate (ObjectiveValue per scenario, then Aggregate with the scenarios' weights).

@@ -33,6 +33,9 @@
 namespace dptune {
 namespace {
 
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
@@ -233,13 +236,14 @@ void SetStopCriteriaChanges(const std::vector<StopCriterionChange>& changes,
 }
 
 template <typename SwarmT>
-pb::Checkpoint MakeCheckpoint(const std::string& run_id, const RunSetup& setup,
+pb::Checkpoint MakeCheckpoint(const TuningResult& result, const RunSetup& setup,
                               const SwarmT& swarm, int64_t evaluations, int64_t cache_hits,
-                              double elapsed_s,
-                              const std::vector<StopCriterionChange>& changes) {
+                              double elapsed_s) {
   pb::Checkpoint checkpoint;
-  SetStopCriteriaChanges(changes, &checkpoint);
-  checkpoint.set_run_id(run_id);
+  SetStopCriteriaChanges(result.stop_criteria_changes, &checkpoint);
+  checkpoint.set_run_id(result.run_id);
+  checkpoint.set_rhs_evaluations(result.rhs_evaluations);
+  checkpoint.set_episodes_pruned(result.episodes_pruned);
   checkpoint.set_config_hash(setup.config_hash);
   checkpoint.set_seed(setup.multi_objective() ? setup.mopso.seed : setup.swarm.seed);
   SetSwarmState(swarm, &checkpoint);
@@ -288,7 +292,7 @@ Status SubmitIteration(BackgroundWriter& writer, CsvAppender& evaluations_csv,
 std::optional<sim::EpisodeStatus> ParseStatus(const std::string& text) {
   for (auto status : {sim::EpisodeStatus::kOk, sim::EpisodeStatus::kDiverged,
                       sim::EpisodeStatus::kNonFinite, sim::EpisodeStatus::kStepSizeUnderflow,
-                      sim::EpisodeStatus::kTooManySteps}) {
+                      sim::EpisodeStatus::kTooManySteps, sim::EpisodeStatus::kPruned}) {
     if (text == sim::ToString(status)) return status;
   }
   return std::nullopt;
@@ -344,13 +348,17 @@ void RefillCache(const std::string& path, const RunSetup& setup, CachingEvaluato
       cache.Insert({values, 0}, e);
       continue;
     }
+    // A pruned row's finite costs are lower bounds (each case's, where it stopped or ended): they
+    // go back as pruned entries, as the live cache keeps them (CachingEvaluator::MarkPruned).
+    const bool pruned = *status == sim::EpisodeStatus::kPruned;
     for (size_t s = 0; s < scenarios; ++s) {
       const std::string& cost = fields[scenarios > 1 ? dimension + 6 + s : dimension + 2];
       CandidateEvaluation e;
       e.cost = std::strtod(cost.c_str(), &end);
-      e.status = std::isfinite(e.cost) ? sim::EpisodeStatus::kOk
-                 : *status != sim::EpisodeStatus::kOk ? *status
-                                                      : sim::EpisodeStatus::kDiverged;
+      e.status = std::isfinite(e.cost)
+                     ? (pruned ? sim::EpisodeStatus::kPruned : sim::EpisodeStatus::kOk)
+                 : *status != sim::EpisodeStatus::kOk && !pruned ? *status
+                                                                 : sim::EpisodeStatus::kDiverged;
       e.ise = e.cost;
       e.worker = fields[dimension + 5];
       cache.Insert({values, static_cast<int>(s)}, e);
@@ -370,6 +378,8 @@ nlohmann::json BestJson(const TuningResult& r, const RunSetup& setup, bool finis
   const int64_t episodes = r.evaluations * static_cast<int64_t>(setup.scenarios.size());
   j["episodes"] = episodes;
   j["simulated"] = episodes - r.cache_hits;
+  j["rhs_evaluations"] = r.rhs_evaluations;  // of the episodes simulated
+  j["episodes_pruned"] = r.episodes_pruned;  // simulated episodes stopped at their cost bound
   nlohmann::json scenarios = nlohmann::json::array();
   for (const ScenarioSpec& s : setup.scenarios) scenarios.push_back(s.name);
   j["scenarios"] = scenarios;
@@ -682,6 +692,8 @@ Status StartResultsFiles(const fs::path& dir, const RunSetup& setup, const Swarm
     counters.evaluations = checkpoint.evaluations();
     counters.hits_before = checkpoint.cache_hits();
     counters.elapsed_before = checkpoint.elapsed_s();
+    result.rhs_evaluations = checkpoint.rhs_evaluations();
+    result.episodes_pruned = checkpoint.episodes_pruned();
     // Both files are checked before either is changed: a refused resume leaves DIR as it was.
     const std::string history_path = (dir / "history.csv").string();
     const std::string evaluations_path = (dir / "evaluations.csv").string();
@@ -831,6 +843,7 @@ Expected<TuningResult> RunParetoTuning(const RunSetup& setup, Evaluator& inner,
     int finite = 0;
     for (size_t i = 0; i < candidates.size(); ++i) {
       objectives.push_back((*scored)[i].objectives);
+      result.rhs_evaluations += (*scored)[i].rhs_evaluations;
       AppendEvaluationRow(rows, setup, iteration, i, candidates[i], (*scored)[i]);
       if (std::isfinite((*scored)[i].objectives[0])) {
         sum += (*scored)[i].objectives[0];
@@ -852,8 +865,7 @@ Expected<TuningResult> RunParetoTuning(const RunSetup& setup, Evaluator& inner,
                 std::to_string(evaluations) + "," + std::to_string(cache_hits()) + "," +
                 Exact(now) + "," + std::to_string(swarm.archive().points().size()) + "\n",
             checkpoint_path,
-            MakeCheckpoint(result.run_id, setup, swarm, evaluations, cache_hits(), now,
-                           result.stop_criteria_changes));
+            MakeCheckpoint(result, setup, swarm, evaluations, cache_hits(), now));
         !s.ok()) {
       return s;
     }
@@ -1002,14 +1014,28 @@ Expected<TuningResult> RunTuning(const RunSetup& setup, Evaluator& inner,
       break;
     }
     const std::vector<std::vector<double>> candidates = swarm->Ask();
-    auto scored = ScoreCandidates(setup, evaluator, candidates);
+    // Exact pruning: a candidate only matters if it beats its particle's personal best.
+    const std::vector<double> bounds = setup.prune ? swarm->PersonalBestCosts() : std::vector<double>{};
+    auto scored = ScoreCandidates(setup, evaluator, candidates, bounds);
     if (!scored.ok()) return scored.status();
     std::vector<double> costs(candidates.size());
     const int iteration = swarm->iteration() + 1;  // 1-based: the generation being told
     std::string rows;
     for (size_t i = 0; i < candidates.size(); ++i) {
-      costs[i] = (*scored)[i].objectives[0];
-      AppendEvaluationRow(rows, setup, iteration, i, candidates[i], (*scored)[i]);
+      const ScoredCandidate& c = (*scored)[i];
+      // A pruned candidate's cost is a lower bound >= its personal best: told as +inf, it changes
+      // the swarm exactly as its full cost would (nothing), and stays out of the mean.
+      costs[i] = c.status == sim::EpisodeStatus::kPruned ? kInfinity : c.objectives[0];
+      result.rhs_evaluations += c.rhs_evaluations;
+      result.episodes_pruned += c.episodes_pruned;
+      if (c.status == sim::EpisodeStatus::kPruned && setup.cache && setup.scenarios.size() > 1) {
+        // evaluations.csv keeps one status per row: a resume refills every case of a pruned row
+        // as pruned, and so does the live cache (the same entries either way).
+        for (size_t s = 0; s < setup.scenarios.size(); ++s) {
+          cached.MarkPruned({candidates[i], static_cast<int>(s)});
+        }
+      }
+      AppendEvaluationRow(rows, setup, iteration, i, candidates[i], c);
     }
     swarm->Tell(costs);
     evaluations += static_cast<int64_t>(candidates.size());
@@ -1028,8 +1054,7 @@ Expected<TuningResult> RunTuning(const RunSetup& setup, Evaluator& inner,
     if (Status s = SubmitIteration(
             writer, evaluations_csv, history, std::move(rows), std::move(history_row),
             checkpoint_path,
-            MakeCheckpoint(result.run_id, setup, *swarm, evaluations, cache_hits(), now,
-                           result.stop_criteria_changes));
+            MakeCheckpoint(result, setup, *swarm, evaluations, cache_hits(), now));
         !s.ok()) {
       return s;
     }

@@ -64,6 +64,8 @@ struct TuningResult {
   int64_t evaluations = 0;  ///< candidate evaluations (cache hits included)
   int64_t episodes = 0;     ///< candidate evaluations x cases
   int64_t cache_hits = 0;   ///< episodes the cache answered
+  int64_t rhs_evaluations = 0;  ///< of the episodes simulated (cache hits cost none)
+  int64_t episodes_pruned = 0;  ///< episodes simulated that stopped at their cost bound
   pso::StopReason stop_reason = pso::StopReason::kNone;
   std::string stop_detail;  ///< e.g. "interrupted" when stopped by a signal
   uint64_t seed = 0;

@@ -6,10 +6,23 @@ namespace dptune {
 
 CandidateEvaluation EvaluateCandidate(const sim::EpisodeSpec& base,
                                       std::span<const std::string> names,
-                                      std::span<const double> values) {
+                                      std::span<const double> values, const CostBound& bound) {
   sim::EpisodeSpec spec = base;
   sim::SetGains(spec.controller.gains, names, values);
-  return EvaluationOf(sim::RunEpisode(spec));
+  sim::EpisodeOptions options;
+  options.cost_bound = bound.value;
+  options.bound_on = bound.on;
+  return EvaluationOf(sim::RunEpisode(spec, options));
+}
+
+double IntegralValue(const CandidateEvaluation& e, sim::CostIntegral integral) {
+  switch (integral) {
+    case sim::CostIntegral::kSquaredError: return e.ise;
+    case sim::CostIntegral::kAbsoluteError: return e.iae;
+    case sim::CostIntegral::kTimeAbsoluteError: return e.itae;
+    case sim::CostIntegral::kControlEffort: return e.effort;
+  }
+  return e.ise;
 }
 
 CandidateEvaluation EvaluationOf(const sim::EpisodeResult& r) {

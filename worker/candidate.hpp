@@ -3,6 +3,7 @@
 /// in-process evaluator and in a DDS worker.
 
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string>
 #include <vector>
@@ -13,7 +14,7 @@ namespace dptune {
 
 /// The outcome of one candidate's episode (what a worker sends back).
 struct CandidateEvaluation {
-  double cost = 0.0;  ///< ISE, +inf when the episode failed
+  double cost = 0.0;  ///< ISE (a lower bound when pruned), +inf when the episode failed
   sim::EpisodeStatus status = sim::EpisodeStatus::kOk;
   double ise = 0.0;
   double iae = 0.0;
@@ -24,13 +25,23 @@ struct CandidateEvaluation {
   std::string worker;      ///< who simulated it ("local" in process)
 };
 
+/// The value of one of its integrals (whatever its status).
+double IntegralValue(const CandidateEvaluation& evaluation, sim::CostIntegral integral);
+
 /// What a worker sends back of an episode's result.
 CandidateEvaluation EvaluationOf(const sim::EpisodeResult& result);
+
+/// When an episode may stop early: once the running value of `on` reaches `value` (exact pruning,
+/// docs/pruning.md; +inf: run to the end).
+struct CostBound {
+  double value = std::numeric_limits<double>::infinity();
+  sim::CostIntegral on = sim::CostIntegral::kSquaredError;
+};
 
 /// Sets names[i] = values[i] on the spec's gains and runs the episode (cost only, no trajectory).
 /// Precondition: names are gain names and sizes match (validated at the edge).
 CandidateEvaluation EvaluateCandidate(const sim::EpisodeSpec& base,
                                       std::span<const std::string> names,
-                                      std::span<const double> values);
+                                      std::span<const double> values, const CostBound& bound = {});
 
 }  // namespace dptune

@@ -16,8 +16,20 @@ sim::EpisodeStatus ToEpisodeStatus(JobStatus s) {
     case JobStatus::kNonFinite: return sim::EpisodeStatus::kNonFinite;
     case JobStatus::kStepSizeUnderflow: return sim::EpisodeStatus::kStepSizeUnderflow;
     case JobStatus::kTooManySteps: return sim::EpisodeStatus::kTooManySteps;
+    case JobStatus::kPruned: return sim::EpisodeStatus::kPruned;
     default: return sim::EpisodeStatus::kOk;
   }
+}
+
+// The value a pruned answer stopped at, of the integral its bound was on.
+double PrunedValue(const messages::ResultMessage::Entry& e, sim::CostIntegral on) {
+  switch (on) {
+    case sim::CostIntegral::kSquaredError: return e.ise;
+    case sim::CostIntegral::kAbsoluteError: return e.iae;
+    case sim::CostIntegral::kTimeAbsoluteError: return e.itae;
+    case sim::CostIntegral::kControlEffort: return e.effort;
+  }
+  return e.ise;
 }
 
 size_t CeilDiv(size_t a, size_t b) { return b == 0 ? a : (a + b - 1) / b; }
@@ -394,6 +406,12 @@ std::vector<Drop> TaskScheduler::OnResult(const messages::ResultMessage& r, Time
       Count("status", 1);
       drops.push_back({"status", r.worker_id,
                        "job " + std::to_string(e.job_id) + " pruned, but it had no cost bound"});
+      continue;
+    }
+    if (e.status == JobStatus::kPruned && PrunedValue(e, j->spec.bound_on) < j->spec.cost_bound) {
+      Count("cost", 1);
+      drops.push_back({"cost", r.worker_id,
+                       "job " + std::to_string(e.job_id) + " pruned below its cost bound"});
       continue;
     }
     answered.insert(key);

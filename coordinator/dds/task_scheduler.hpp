@@ -38,6 +38,8 @@ struct JobSpec {
   std::vector<double> values;  ///< the candidate's gains, in search-space order
   uint32_t scenario = 0;
   double cost_bound = std::numeric_limits<double>::infinity();
+  /// The integral cost_bound applies to (a pruned answer must have reached the bound on it).
+  sim::CostIntegral bound_on = sim::CostIntegral::kSquaredError;
 };
 
 /// Counters of one coordinator session (dds_stats.json). Invariants (tests assert them):

@@ -130,6 +130,15 @@ void Islands::RebuildHistory() {
   for (int g = 0; g < iteration(); ++g) history_.push_back(CombinedRecord(g));
 }
 
+std::vector<double> Islands::PersonalBestCosts() const {
+  std::vector<double> out;
+  out.reserve(Ask().size());
+  for (const Swarm& swarm : swarms_) {
+    out.insert(out.end(), swarm.personal_best_costs().begin(), swarm.personal_best_costs().end());
+  }
+  return out;
+}
+
 void Islands::Tell(std::span<const double> costs) {
   DPTUNE_CHECK(costs.size() == Ask().size());
   std::size_t offset = 0;

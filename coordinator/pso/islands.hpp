@@ -51,6 +51,9 @@ class Islands {
   }
   /// One cost per candidate of Ask(), same order (checked).
   void Tell(std::span<const double> costs);
+  /// Each candidate's particle's personal best cost, in Ask() order (Swarm::personal_best_costs:
+  /// a candidate that cannot beat it changes nothing).
+  std::vector<double> PersonalBestCosts() const;
   StopReason CheckStop(double elapsed_s) const;
 
   int iteration() const { return swarms_.front().iteration(); }

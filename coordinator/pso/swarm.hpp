@@ -127,6 +127,14 @@ class Swarm {
   /// cost or a position of the wrong size is ignored.
   void Receive(std::span<const double> position, double cost);
 
+  /// Each particle's personal best cost (+inf before its first finite one), in Ask() order. A
+  /// candidate's cost changes the swarm only if it is below its particle's entry (Tell compares
+  /// nothing else; Receive replaces personal bests, never the candidates' costs): a candidate known
+  /// to cost at least that may be told +inf instead, and the swarm's path stays the same bit for
+  /// bit (exact pruning, docs/pruning.md). Only `history().mean_cost` then differs (it is over the
+  /// finite costs told).
+  const std::vector<double>& personal_best_costs() const { return personal_best_costs_; }
+
   /// Number of Tell() calls so far.
   int iteration() const { return iteration_; }
   /// Best finite cost so far, +inf if none.

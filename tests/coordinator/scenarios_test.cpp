@@ -79,6 +79,7 @@ TEST(ScenariosTest, ValidationNamesTheCase) {
 struct Row {
   std::vector<double> gains;
   double cost = 0, calm = 0, pushed = 0;
+  std::string status;
 };
 
 std::vector<Row> ReadRows(const std::string& path) {
@@ -94,6 +95,7 @@ std::vector<Row> ReadRows(const std::string& path) {
     Row r;
     r.gains = {std::stod(f[2]), std::stod(f[3])};
     r.cost = std::stod(f[4]);
+    r.status = f[5];
     r.calm = std::stod(f[8]);
     r.pushed = std::stod(f[9]);
     rows.push_back(r);
@@ -103,7 +105,8 @@ std::vector<Row> ReadRows(const std::string& path) {
 
 // Runs the tiny two-case config with `aggregation` and checks every row of evaluations.csv: the
 // per-scenario columns are the scenarios' own episodes (recomputed here, bit for bit: the same
-// pure function), and the cost is their aggregate.
+// pure function), and the cost is their aggregate. A pruned row (docs/pruning.md) holds lower
+// bounds: each case's value at most the full episode's, and the cost their aggregate.
 void CheckAggregation(const std::string& aggregation) {
   pb::RunConfig config = Parse(std::string(kTwoCases) + "cost { aggregation: " + aggregation + " }");
   auto setup = MakeRunSetup(config, "test", std::nullopt);
@@ -122,13 +125,19 @@ void CheckAggregation(const std::string& aggregation) {
   for (const Row& r : rows) {
     const double calm = EvaluateCandidate(setup->scenarios[0].episode, setup->names, r.gains).ise;
     const double pushed = EvaluateCandidate(setup->scenarios[1].episode, setup->names, r.gains).ise;
-    EXPECT_EQ(r.calm, calm);
-    EXPECT_EQ(r.pushed, pushed);
     EXPECT_NE(calm, pushed);
+    if (r.status == "pruned") {
+      EXPECT_LE(r.calm, calm);
+      EXPECT_LE(r.pushed, pushed);
+    } else {
+      EXPECT_EQ(r.status, "ok");
+      EXPECT_EQ(r.calm, calm);
+      EXPECT_EQ(r.pushed, pushed);
+    }
     double expected = 0;
-    if (aggregation == "MEAN") expected = (calm + pushed) / 2;
-    if (aggregation == "MAX") expected = std::max(calm, pushed);
-    if (aggregation == "WEIGHTED_SUM") expected = 1 * calm + 3 * pushed;
+    if (aggregation == "MEAN") expected = (r.calm + r.pushed) / 2;
+    if (aggregation == "MAX") expected = std::max(r.calm, r.pushed);
+    if (aggregation == "WEIGHTED_SUM") expected = 1 * r.calm + 3 * r.pushed;
     EXPECT_EQ(r.cost, expected) << aggregation;
   }
   fs::remove_all(dir);

@@ -49,5 +49,42 @@ TEST(ScoringTest, ExactNumberIsTheShortestAndNamesTheSpecialValues) {
   EXPECT_EQ(appended, "x=2.5");
 }
 
+// Exact pruning over several scenarios (issue 14): a scenario stopped at its ScenarioBound leaves
+// the aggregate at or above the candidate's bound whatever the other scenarios give (>= 0), and
+// the bound is the least such value, in floating point, for each aggregation.
+TEST(ScoringTest, AScenarioBoundIsTheLeastValueThatMakesTheAggregateReachTheBound) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> magnitude(-3.0, 8.0);
+  for (Aggregation aggregation : {Aggregation::kMean, Aggregation::kMax, Aggregation::kWeightedSum}) {
+    for (size_t n : {1u, 2u, 3u, 7u}) {
+      std::vector<double> weights(n);
+      for (double& w : weights) w = std::pow(10.0, magnitude(rng) / 4);
+      for (int trial = 0; trial < 200; ++trial) {
+        const double bound = std::pow(10.0, magnitude(rng));
+        const size_t k = static_cast<size_t>(trial) % n;
+        const double x = ScenarioBound(aggregation, k, weights, bound);
+        ASSERT_TRUE(std::isfinite(x)) << ToString(aggregation) << " n=" << n;
+        std::vector<double> values(n, 0.0);
+        values[k] = x;
+        const double at = n == 1 ? x : Aggregate(aggregation, values, weights);
+        EXPECT_GE(at, bound) << ToString(aggregation) << " n=" << n << " bound=" << bound;
+        values[k] = std::nextafter(x, 0.0);
+        const double below = n == 1 ? values[k] : Aggregate(aggregation, values, weights);
+        EXPECT_LT(below, bound) << "not the least: " << ToString(aggregation) << " n=" << n;
+        // Whatever the others give, the aggregate stays at or above the bound.
+        for (size_t j = 0; j < n; ++j) values[j] = j == k ? x : std::abs(magnitude(rng));
+        if (n > 1) {
+          EXPECT_GE(Aggregate(aggregation, values, weights), bound);
+        }
+      }
+    }
+  }
+  const std::vector<double> weights = {1.0, 0.0};
+  EXPECT_EQ(ScenarioBound(Aggregation::kWeightedSum, 1, weights, 5.0), kInf) << "weight 0";
+  EXPECT_EQ(ScenarioBound(Aggregation::kMean, 0, weights, kInf), kInf) << "no bound";
+  EXPECT_EQ(ScenarioBound(Aggregation::kMax, 0, weights, 0.0), 0.0);
+}
+
 }  // namespace
 }  // namespace dptune

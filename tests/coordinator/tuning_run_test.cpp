@@ -12,6 +12,7 @@
 #include "coordinator/local_evaluator.hpp"
 #include "coordinator/tuning_run.hpp"
 #include "tests/coordinator/stop_after.hpp"
+#include "tests/support/temp_dir.hpp"
 #include "worker/sim/gains.hpp"
 
 namespace dptune {
@@ -19,14 +20,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string TempDir(const std::string& name) {
-  static int counter = 0;
-  const fs::path dir = fs::temp_directory_path() / ("dptune-run-" + name + "-" +
-                                                     std::to_string(::getpid()) + "-" +
-                                                     std::to_string(counter++));
-  fs::remove_all(dir);
-  return dir.string();
-}
+std::string TempDir(const std::string& name) { return testing::TempDir("run", name); }
 
 RunSetup PaperSetup(uint64_t seed, const std::string& extra_optimizer = "") {
   pb::RunConfig config = PaperConfig();
@@ -80,7 +74,9 @@ TuningResult RunPaper(const RunSetup& setup, int threads, const std::string& dir
 }
 
 TEST(TuningRunTest, PaperTuningStopsByStallAndBeatsTheBaseline) {
-  const RunSetup setup = PaperSetup(1);
+  // Without pruning, so that every row holds its full cost (the pin below); with pruning (the
+  // default) the path is the same, checked at the end.
+  const RunSetup setup = PaperSetup(1, "optimizer { prune: false }");
   const std::string dir = TempDir("paper");
   const TuningResult r = RunPaper(setup, 2, dir);
   EXPECT_EQ(r.stop_reason, pso::StopReason::kStall);
@@ -106,7 +102,15 @@ TEST(TuningRunTest, PaperTuningStopsByStallAndBeatsTheBaseline) {
   EXPECT_EQ(r.iterations, 22);
   const uint64_t digest = Fnv1a64(EvaluationsCore(dir));
   EXPECT_EQ(digest, 0xdf9b1690d22335f1ull) << std::hex << digest;
+  const std::string pruned_dir = TempDir("paper-pruned");
+  const TuningResult pruned = RunPaper(PaperSetup(1), 2, pruned_dir);
+  EXPECT_EQ(pruned.iterations, r.iterations);
+  EXPECT_EQ(pruned.best_cost, r.best_cost);
+  EXPECT_EQ(pruned.best_position, r.best_position);
+  EXPECT_GT(pruned.episodes_pruned, 0);
+  EXPECT_LT(pruned.rhs_evaluations, r.rhs_evaluations);
   fs::remove_all(dir);
+  fs::remove_all(pruned_dir);
 }
 
 // Every candidate ever evaluated lies inside the box (from evaluations.csv).
@@ -283,10 +287,12 @@ TEST(TuningRunTest, ResumeRefusesATruncatedCheckpoint) {
 }
 
 // The cache changes what is simulated, never the result.
+// (Without pruning, so that every row is a full cost: with it, a cache hit answers with the lower
+// bound an earlier episode reached; tests/coordinator/pruning_test.cpp has the cache on and off.)
 TEST(TuningRunTest, ResultsAreUnchangedWithTheCacheOff) {
   const std::string on = TempDir("cache-on"), off = TempDir("cache-off");
-  const TuningResult a = RunPaper(PaperSetup(5), 2, on);
-  const TuningResult b = RunPaper(PaperSetup(5, "optimizer { cache: false }"), 2, off);
+  const TuningResult a = RunPaper(PaperSetup(5, "optimizer { prune: false }"), 2, on);
+  const TuningResult b = RunPaper(PaperSetup(5, "optimizer { cache: false prune: false }"), 2, off);
   EXPECT_GT(a.cache_hits, 0);
   EXPECT_EQ(b.cache_hits, 0);
   EXPECT_EQ(a.best_cost, b.best_cost);

@@ -55,6 +55,7 @@ JobStatus ToJobStatus(sim::EpisodeStatus s) {
     case sim::EpisodeStatus::kNonFinite: return JobStatus::kNonFinite;
     case sim::EpisodeStatus::kStepSizeUnderflow: return JobStatus::kStepSizeUnderflow;
     case sim::EpisodeStatus::kTooManySteps: return JobStatus::kTooManySteps;
+    case sim::EpisodeStatus::kPruned: return JobStatus::kPruned;
   }
   return JobStatus::kError;
 }
@@ -71,6 +72,8 @@ struct RunEpisodes {
   uint64_t hash = 0;
   std::vector<sim::EpisodeSpec> episodes;  // one per scenario of the run
   std::vector<std::string> names;
+  /// The integral a job's cost_bound applies to: the run's (first) objective.
+  sim::CostIntegral bound_on = sim::CostIntegral::kSquaredError;
   std::string error;             // non-empty: the spec failed validation
   uint64_t session = 0;          // RunSpec.session of the newest coordinator process of the run
   int64_t created_unix_ms = 0;   // its RunSpec.created_unix_ms
@@ -396,6 +399,7 @@ struct WorkerNode::Impl {
                       " search parameters; a task carries 1.." + std::to_string(messages::kMaxGains);
       } else {
         for (ScenarioSpec& sc : *scenarios) spec->episodes.push_back(std::move(sc.episode));
+        spec->bound_on = CostBoundIntegral(config);
         for (const SearchParameter& p : *search) spec->names.push_back(p.name);
       }
     }
@@ -632,8 +636,10 @@ struct WorkerNode::Impl {
     } else {
       const auto start = Clock::now();
       const sim::EpisodeSpec& episode = b.spec->episodes[job.scenario];
-      const CandidateEvaluation c = options.episode ? options.episode(episode, b.spec->names, gains)
-                                                    : EvaluateCandidate(episode, b.spec->names, gains);
+      const CostBound bound{job.cost_bound, b.spec->bound_on};
+      const CandidateEvaluation c = options.episode
+                                        ? options.episode(episode, b.spec->names, gains, bound)
+                                        : EvaluateCandidate(episode, b.spec->names, gains, bound);
       e.status = ToJobStatus(c.status);
       e.cost = c.cost;
       e.ise = c.ise;

@@ -27,7 +27,8 @@ namespace dptune {
 /// What runs one job: the real episode (EvaluateCandidate) unless a benchmark injects another
 /// (`dptune worker --fake-episode-us N`). Called on the pool's threads; must be thread-safe.
 using EpisodeFunction = std::function<CandidateEvaluation(
-    const sim::EpisodeSpec& spec, std::span<const std::string> names, std::span<const double> gains)>;
+    const sim::EpisodeSpec& spec, std::span<const std::string> names, std::span<const double> gains,
+    const CostBound& bound)>;
 
 struct WorkerNodeOptions {
   /// Episode threads.

@@ -31,6 +31,8 @@ const char* ToString(EpisodeStatus status) {
       return "step_size_underflow";
     case EpisodeStatus::kTooManySteps:
       return "too_many_steps";
+    case EpisodeStatus::kPruned:
+      return "pruned";
   }
   return "?";
 }

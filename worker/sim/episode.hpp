@@ -76,6 +76,9 @@ enum class EpisodeStatus {
   kNonFinite,          ///< NaN or Inf in the state
   kStepSizeUnderflow,  ///< the adaptive step fell below 16 eps |t|
   kTooManySteps,       ///< more than IntegratorParams::max_steps steps
+  /// Stopped at EpisodeOptions::cost_bound (exact pruning, docs/pruning.md): the integrals are
+  /// those reached there, lower bounds of the full episode's.
+  kPruned,
 };
 const char* ToString(EpisodeStatus status);
 
@@ -95,10 +98,24 @@ struct Trajectory {
 /// bounded (~26 MB) whatever t_final_s a config gives.
 inline constexpr int64_t kMaxTrajectorySamples = 200'001;
 
+/// How far past its cost bound a running integral must be before the episode stops: 1e-9 of the
+/// bound, 4 orders above the rounding dips measured (docs/pruning.md).
+inline constexpr double kPruneMargin = 1e-9;
+
+/// The cost integrals an episode accumulates, in the order of their states (kIse, kIae, kItae,
+/// kEffort in types.hpp): ISE, IAE, ITAE and effort.
+enum class CostIntegral { kSquaredError, kAbsoluteError, kTimeAbsoluteError, kControlEffort };
+
 struct EpisodeOptions {
   bool record_trajectory = false;
   /// Requested grid; see kMaxTrajectorySamples and SampleInterval().
   double sample_interval_s = 0.01;
+  /// The episode stops (kPruned) after the first accepted step at which the running value of
+  /// `bound_on` is >= cost_bound (1 + kPruneMargin) (+inf: never). A running integral only grows,
+  /// up to rounding far below the margin (docs/pruning.md), so the full episode's value would be
+  /// >= cost_bound too.
+  double cost_bound = std::numeric_limits<double>::infinity();
+  CostIntegral bound_on = CostIntegral::kSquaredError;
 };
 
 /// The grid a trajectory of `t_final` is recorded on: `requested`, or coarser so that it has at
@@ -122,11 +139,18 @@ struct EpisodeResult {
   int64_t steps = 0;
   int64_t rejected_steps = 0;
   int64_t rhs_evaluations = 0;
+  /// Accepted steps that lowered the running value of EpisodeOptions::bound_on, and by how much
+  /// in all: the integrands are >= 0, so only rounding does (docs/pruning.md).
+  int64_t decreasing_steps = 0;
+  double total_decrease = 0.0;
   Trajectory trajectory;
 
   bool ok() const { return status == EpisodeStatus::kOk; }
-  /// The optimiser's cost: ISE, or +infinity when the episode failed.
-  double cost() const { return ok() ? ise : std::numeric_limits<double>::infinity(); }
+  bool pruned() const { return status == EpisodeStatus::kPruned; }
+  /// The optimiser's cost: ISE (a lower bound when pruned), or +infinity when the episode failed.
+  double cost() const {
+    return ok() || pruned() ? ise : std::numeric_limits<double>::infinity();
+  }
 };
 
 /// The closed loop: plant (4) + controller (10)-(11) + thrusters + cost integrands, as

@@ -157,6 +157,11 @@ EpisodeResult Integrate(const EpisodeSpec& spec, const EpisodeOptions& options, 
 
   StateOf<N> x = InitialState<N>(spec.scenario);
   double t = 0.0;
+  static_assert(kIae == kIse + 1 && kItae == kIse + 2 && kEffort == kIse + 3);
+  const int bound_state = kIse + static_cast<int>(options.bound_on);
+  // The margin (docs/pruning.md): a running integral may dip by rounding, ~1e-14 of its value.
+  const double bound = options.cost_bound * (1.0 + kPruneMargin);
+  double running = x[bound_state];
   // Integrate phase by phase so that no step straddles a step change of b(t).
   const size_t segments = std::max<size_t>(1, phases.size());
   for (size_t phase = 0; phase < segments && t < t_final; ++phase) {
@@ -178,6 +183,17 @@ EpisodeResult Integrate(const EpisodeSpec& spec, const EpisodeOptions& options, 
       result.status = CheckState(driver.x(), spec.integrator.divergence_bound);
       if (result.status != EpisodeStatus::kOk) break;
       recorder.Emit(driver);
+      // An accepted step can lower a running integral by rounding (Dormand-Prince weighs one
+      // stage negatively); measured, so that tests show it stays far below kPruneMargin.
+      if (driver.x()[bound_state] < running) {
+        ++result.decreasing_steps;
+        result.total_decrease += running - driver.x()[bound_state];
+      }
+      running = driver.x()[bound_state];
+      if (running >= bound) {
+        result.status = EpisodeStatus::kPruned;
+        break;
+      }
     }
     x = driver.x();
     t = driver.t();

@@ -31,6 +31,10 @@ Status CheckEntry(const ResultMessage::Entry& e) {
       if (!NonNegativeFinite(e.cost)) {
         return Malformed(kCostField, job + "pruned with cost " + std::to_string(e.cost));
       }
+      if (!NonNegativeFinite(e.ise) || !NonNegativeFinite(e.iae) || !NonNegativeFinite(e.itae) ||
+          !NonNegativeFinite(e.effort)) {
+        return Malformed(kCostField, job + "pruned with a metric that is negative or not finite");
+      }
       return Status::Ok();
     default:
       if (!(std::isinf(e.cost) && e.cost > 0)) {

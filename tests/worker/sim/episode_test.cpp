@@ -1,4 +1,5 @@
 // Whole episodes: determinism, integrators agree, disturbances, failure statuses.
+#include <array>
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -148,6 +149,74 @@ TEST(EpisodeTest, WrapHeadingChangesOnlyTheCost) {
   // |wrap(e)| <= |e| and the heading starts 4 rad off, so the wrapped ISE is smaller (by the
   // heading part, several units: the x/y part dominates the total).
   EXPECT_LT(b.ise, a.ise - 1.0);
+}
+
+// Exact pruning (issue 14): with a cost bound, the episode stops after the first accepted step at
+// which the bounded integral reaches it, with every step before it the same as the full
+// episode's; without one (or above the full value) it is the full episode, bit for bit.
+TEST(EpisodeTest, ACostBoundStopsTheEpisodeWhereTheIntegralReachesIt) {
+  for (const bool limited : {false, true}) {
+    EpisodeSpec spec;
+    if (limited) spec.thrusters.max_force = Vec3(0.02, 0.02, 0.002);  // the thruster layout
+    const EpisodeResult full = RunEpisode(spec);
+    ASSERT_TRUE(full.ok());
+    struct Case {
+      CostIntegral on;
+      double full_value;
+    };
+    for (const Case c : {Case{CostIntegral::kSquaredError, full.ise},
+                         Case{CostIntegral::kAbsoluteError, full.iae},
+                         Case{CostIntegral::kTimeAbsoluteError, full.itae},
+                         Case{CostIntegral::kControlEffort, full.effort}}) {
+      EpisodeOptions options;
+      options.bound_on = c.on;
+      options.cost_bound = 0.5 * c.full_value;
+      const EpisodeResult pruned = RunEpisode(spec, options);
+      ASSERT_EQ(pruned.status, EpisodeStatus::kPruned) << static_cast<int>(c.on);
+      const double reached = std::array{pruned.ise, pruned.iae, pruned.itae,
+                                        pruned.effort}[static_cast<size_t>(c.on)];
+      EXPECT_GE(reached, options.cost_bound * (1 + kPruneMargin));
+      EXPECT_LE(reached, c.full_value);
+      EXPECT_LT(pruned.t_end, 1500.0);
+      EXPECT_LT(pruned.rhs_evaluations, full.rhs_evaluations);
+      EXPECT_TRUE(std::isfinite(pruned.cost()));
+      EXPECT_LE(pruned.total_decrease, 1e-3 * kPruneMargin * reached);
+      // A bound the episode never reaches changes nothing.
+      options.cost_bound = std::nextafter(c.full_value, 1e300);
+      const EpisodeResult above = RunEpisode(spec, options);
+      EXPECT_EQ(above.status, EpisodeStatus::kOk);
+      EXPECT_EQ(above.ise, full.ise);
+      EXPECT_EQ(above.rhs_evaluations, full.rhs_evaluations);
+    }
+  }
+}
+
+// The premise of pruning: a running cost integral does not decrease over accepted steps. The
+// integrands are >= 0, but Dormand-Prince weighs one stage negatively (b5 = -2187/6784) and its
+// sums round, so a step can lower an integral by rounding: with thruster limits the effort dips
+// by ~1e-16 in a few steps (1e-14 of its value). Over gains across the shipped boxes, each layout
+// and each integral, the dips add up to less than 1e-3 of kPruneMargin (1e-12 of the value): the
+// margin by which an episode must pass its bound before it stops is 1000x what rounding takes.
+TEST(EpisodeTest, RunningCostIntegralsNeverDecrease) {
+  for (int variant = 0; variant < 3; ++variant) {
+    for (double k : {0.001, 0.05, 1.0, 4.0, 10.0}) {
+      EpisodeSpec spec;
+      if (variant >= 1) spec.thrusters.max_force = Vec3(0.02, 0.02, 0.002);
+      if (variant == 2) spec.thrusters.max_rate = Vec3(0.01, 0.01, 0.001);
+      spec.controller.gains.kq = Vec3(k, 10.0 / (1.0 + k), k);
+      for (const CostIntegral on : {CostIntegral::kSquaredError, CostIntegral::kAbsoluteError,
+                                    CostIntegral::kTimeAbsoluteError, CostIntegral::kControlEffort}) {
+        EpisodeOptions options;
+        options.bound_on = on;
+        const EpisodeResult r = RunEpisode(spec, options);
+        const double final_value =
+            std::array{r.ise, r.iae, r.itae, r.effort}[static_cast<size_t>(on)];
+        EXPECT_LE(r.total_decrease, 1e-3 * kPruneMargin * final_value)
+            << "variant " << variant << " k " << k << " integral " << static_cast<int>(on)
+            << ": " << r.decreasing_steps << " steps down";
+      }
+    }
+  }
 }
 
 }  // namespace

@@ -1,0 +1,221 @@
+// Exact pruning (issue 14, part 2): with `optimizer { prune: true }` (the default) an episode stops
+// once its running cost shows that its candidate cannot beat its particle's personal best. The
+// swarm's path must not change: every candidate position, the best of every iteration, best.json's
+// gains and cost and the stop are the same bit for bit as with `prune: false`; rows that ran to
+// the end have the same cost; a pruned row's cost is a lower bound of the full one. And it must
+// save work (fewer right-hand-side evaluations), or it is not worth having.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "common/config.hpp"
+#include "coordinator/local_evaluator.hpp"
+#include "coordinator/tuning_run.hpp"
+#include "tests/coordinator/stop_after.hpp"
+#include "tests/support/temp_dir.hpp"
+
+namespace dptune {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string TempDir(const std::string& name) { return testing::TempDir("prune", name); }
+
+std::vector<std::vector<std::string>> ReadCsv(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::vector<std::string>> rows;
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::vector<std::string> fields;
+    std::stringstream row(line);
+    for (std::string f; std::getline(row, f, ',');) fields.push_back(f);
+    rows.push_back(std::move(fields));
+  }
+  return rows;
+}
+
+nlohmann::json ReadJson(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+RunSetup MakeSetup(const std::string& text, bool prune) {
+  auto config = ParseConfigText(text, "test");
+  EXPECT_TRUE(config.ok()) << config.status().message();
+  config->mutable_optimizer()->set_prune(prune);
+  auto setup = MakeRunSetup(*config, "test", std::nullopt);
+  EXPECT_TRUE(setup.ok()) << setup.status().message();
+  return *setup;
+}
+
+TuningResult RunIt(const RunSetup& setup, const std::string& dir, RunObserver* observer = nullptr,
+                 bool resume = false, const std::atomic<bool>* stop = nullptr) {
+  LocalEvaluator local(setup.ScenarioEpisodes(), setup.names, 2);
+  TuningRunOptions options;
+  options.run_id = "prune";
+  options.output_dir = dir;
+  options.resume = resume;
+  options.stop_requested = stop;
+  options.final_metrics = false;
+  auto result = RunTuning(setup, local, options, observer);
+  EXPECT_TRUE(result.ok()) << result.status().message();
+  return result.ok() ? *result : TuningResult{};
+}
+
+// The swarm's path of two runs is the same: positions of every row, each iteration's best, the
+// best gains and cost, the stop. Rows that ran to the end in both agree bit for bit; a row pruned
+// in one costs at least that lower bound in the other. Returns the rows pruned in `pruned`.
+int ExpectSamePath(const std::string& full, const std::string& pruned, size_t dimension) {
+  const auto a = ReadCsv(full + "/evaluations.csv");
+  const auto b = ReadCsv(pruned + "/evaluations.csv");
+  EXPECT_EQ(a.size(), b.size());
+  const size_t cost = 2 + dimension, status = cost + 1;
+  int pruned_rows = 0;
+  for (size_t r = 0; r < std::min(a.size(), b.size()); ++r) {
+    bool same_candidate = true;
+    for (size_t f = 0; f < cost; ++f) same_candidate = same_candidate && a[r][f] == b[r][f];
+    EXPECT_TRUE(same_candidate) << "row " << r << ": another candidate";
+    if (!same_candidate) break;
+    const bool a_pruned = a[r][status] == "pruned", b_pruned = b[r][status] == "pruned";
+    pruned_rows += b_pruned ? 1 : 0;
+    if (!a_pruned && !b_pruned) {
+      EXPECT_EQ(a[r][cost], b[r][cost]) << "row " << r;
+      EXPECT_EQ(a[r][status], b[r][status]) << "row " << r;
+    } else if (a_pruned != b_pruned) {
+      const auto& complete = a_pruned ? b[r] : a[r];
+      const auto& bound = a_pruned ? a[r] : b[r];
+      EXPECT_GE(std::stod(complete[cost]), std::stod(bound[cost])) << "row " << r;
+    }
+    // In the data rows of several scenarios, each case's cost is also a lower bound or equal.
+    if (!a_pruned && !b_pruned) {
+      for (size_t f = status + 3; f < a[r].size() && f < b[r].size(); ++f) {
+        EXPECT_EQ(a[r][f], b[r][f]) << "row " << r << " field " << f;
+      }
+    }
+  }
+  const auto ha = ReadCsv(full + "/history.csv");
+  const auto hb = ReadCsv(pruned + "/history.csv");
+  EXPECT_EQ(ha.size(), hb.size());
+  for (size_t r = 0; r < std::min(ha.size(), hb.size()); ++r) {
+    EXPECT_EQ(ha[r][1], hb[r][1]) << "best_cost of iteration " << r + 1;
+    EXPECT_EQ(ha[r][3], hb[r][3]) << "evaluations of iteration " << r + 1;
+  }
+  const auto ja = ReadJson(full + "/best.json");
+  const auto jb = ReadJson(pruned + "/best.json");
+  EXPECT_EQ(ja["cost"], jb["cost"]);
+  EXPECT_EQ(ja["gains"], jb["gains"]);
+  EXPECT_EQ(ja["iterations"], jb["iterations"]);
+  EXPECT_EQ(ja["stop_reason"], jb["stop_reason"]);
+  EXPECT_EQ(ja["episodes_pruned"], 0);
+  EXPECT_EQ(jb["episodes_pruned"].get<int>() > 0, pruned_rows > 0);
+  return pruned_rows;
+}
+
+// The paper's problem, shortened (300 s episodes) so that the table runs in seconds under the
+// sanitizers; each optimiser variant that compares costs in its own way, and islands (migrants
+// replace personal bests).
+std::string PaperShort(const std::string& optimizer) {
+  return R"(
+scenario { t_final_s: 300 }
+search { name: "kq1" lower: 0.001 upper: 10 }
+search { name: "kq2" lower: 0.001 upper: 10 }
+search { name: "kq3" lower: 0.001 upper: 10 }
+optimizer { max_iterations: 25 seed: 4 )" + optimizer + " }";
+}
+
+TEST(PruningTest, TheSwarmsPathIsTheSameForEveryVariantAndSavesWork) {
+  const std::vector<std::string> variants = {
+      "swarm_size: 12 max_stall_iterations: 8 cache: false",
+      "swarm_size: 12 variant: MATLAB cache: false",
+      "swarm_size: 12 topology: RING cache: false",
+      "swarm_size: 6 islands: 3 migration_interval: 3 cache: false",
+      "swarm_size: 12 max_stall_iterations: 8 cache: true",
+  };
+  for (const std::string& v : variants) {
+    SCOPED_TRACE(v);
+    const std::string text = PaperShort(v);
+    const std::string full = TempDir("full"), pruned = TempDir("pruned");
+    const TuningResult a = RunIt(MakeSetup(text, false), full);
+    const TuningResult b = RunIt(MakeSetup(text, true), pruned);
+    EXPECT_EQ(a.best_cost, b.best_cost);
+    EXPECT_EQ(a.best_position, b.best_position);
+    EXPECT_GT(ExpectSamePath(full, pruned, 3), 0) << "nothing was pruned";
+    EXPECT_LT(b.rhs_evaluations, a.rhs_evaluations);
+    EXPECT_EQ(ReadJson(pruned + "/best.json")["rhs_evaluations"], b.rhs_evaluations);
+    fs::remove_all(full);
+    fs::remove_all(pruned);
+  }
+}
+
+// Several scenarios: each case's episode stops where the aggregate is sure to reach the bound
+// (ScenarioBound), for each aggregation.
+constexpr char kTwoCases[] = R"(
+scenario { initial_q: [-10, -10, 4] t_final_s: 300 }
+cases { name: "calm" }
+cases { name: "pushed" weight: 3
+        scenario { initial_q: [-5, 2, 1] }
+        disturbance { phase { constant: [0.002, -0.001, 0.0005] } } }
+search { name: "kq1" lower: 0.001 upper: 10 }
+search { name: "kq2" lower: 0.001 upper: 10 }
+optimizer { swarm_size: 10 max_iterations: 12 max_stall_iterations: 100 seed: 2 }
+)";
+
+TEST(PruningTest, SeveralScenariosKeepThePathForEachAggregation) {
+  for (const char* aggregation : {"MEAN", "MAX", "WEIGHTED_SUM"}) {
+    SCOPED_TRACE(aggregation);
+    const std::string text = std::string(kTwoCases) + "cost { aggregation: " + aggregation + " }";
+    const std::string full = TempDir("cases-full"), pruned = TempDir("cases-pruned");
+    const TuningResult a = RunIt(MakeSetup(text, false), full);
+    const TuningResult b = RunIt(MakeSetup(text, true), pruned);
+    EXPECT_EQ(a.best_cost, b.best_cost);
+    EXPECT_EQ(a.best_position, b.best_position);
+    EXPECT_GT(ExpectSamePath(full, pruned, 2), 0) << "nothing was pruned";
+    EXPECT_LT(b.rhs_evaluations, a.rhs_evaluations);
+    fs::remove_all(full);
+    fs::remove_all(pruned);
+  }
+}
+
+// A pruned run stopped and resumed equals the same run done at once: the refilled cache holds
+// pruned rows as "cost >= x" exactly as the live cache did, so even the cache hits and the rows'
+// lower bounds agree (one scenario and two).
+TEST(PruningTest, AStoppedAndResumedPrunedRunEqualsOneRun) {
+  for (const std::string& text :
+       {PaperShort("swarm_size: 12 max_stall_iterations: 100 cache: true"), std::string(kTwoCases)}) {
+    const RunSetup setup = MakeSetup(text, true);
+    const std::string whole = TempDir("whole"), parts = TempDir("parts");
+    const TuningResult one = RunIt(setup, whole);
+    std::atomic<bool> stop{false};
+    testing::StopAfter stopper(5, stop);
+    EXPECT_EQ(RunIt(setup, parts, &stopper, false, &stop).iterations, 5);
+    stop = false;
+    const TuningResult resumed = RunIt(setup, parts, nullptr, true, &stop);
+    EXPECT_EQ(resumed.best_cost, one.best_cost);
+    EXPECT_EQ(resumed.best_position, one.best_position);
+    EXPECT_EQ(resumed.cache_hits, one.cache_hits);
+    EXPECT_EQ(resumed.rhs_evaluations, one.rhs_evaluations);
+    EXPECT_EQ(resumed.episodes_pruned, one.episodes_pruned);
+    EXPECT_GT(one.episodes_pruned, 0);
+    const auto a = ReadCsv(whole + "/evaluations.csv");
+    const auto b = ReadCsv(parts + "/evaluations.csv");
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t r = 0; r < a.size(); ++r) {
+      std::vector<std::string> ra = a[r], rb = b[r];
+      const size_t worker = 2 + setup.names.size() + 3;  // worker differs in name only
+      ra[worker] = rb[worker] = "";
+      EXPECT_EQ(ra, rb) << "row " << r;
+    }
+    fs::remove_all(whole);
+    fs::remove_all(parts);
+  }
+}
+
+}  // namespace
+}  // namespace dptune
