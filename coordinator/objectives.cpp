@@ -1,6 +1,8 @@
 #include "coordinator/objectives.hpp"
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -62,35 +64,38 @@ sim::CostIntegral IntegralOf(Objective objective) {
   return sim::CostIntegral::kSquaredError;
 }
 
-double ScenarioBound(Aggregation aggregation, size_t k, std::span<const double> weights,
-                     double bound) {
+double ScenarioBound(Aggregation aggregation, std::span<const double> before,
+                     std::span<const double> weights, double bound) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
-  DPTUNE_CHECK(k < weights.size());
-  if (!(bound < kInf)) return kInf;
-  if (bound <= 0.0) return 0.0;
   const size_t n = weights.size();
-  if (n == 1) return bound;  // one scenario: its value is the score (ScoreOverScenarios)
+  const size_t k = before.size();
+  DPTUNE_CHECK(k < n);
+  if (!(bound < kInf)) return kInf;
+  if (n == 1) return std::max(bound, 0.0);  // one scenario: its value is the score
   std::vector<double> values(n, 0.0);
+  std::copy(before.begin(), before.end(), values.begin());
   auto reaches = [&](double x) {
     values[k] = x;
     return Aggregate(aggregation, values, weights) >= bound;
   };
-  // An estimate, then the exact least value by stepping in ulps (a few steps: the estimate is
-  // within rounding of the answer, and Aggregate is monotone in x).
-  double x = bound;
-  if (aggregation == Aggregation::kMean) x = bound * static_cast<double>(n);
-  if (aggregation == Aggregation::kWeightedSum) {
-    if (!(weights[k] > 0.0)) return kInf;
-    x = bound / weights[k];
+  if (reaches(0.0)) return 0.0;
+  // A value that reaches the bound (Aggregate is non-decreasing in x), then the least one by
+  // bisection over the bit patterns of the non-negative doubles, which are ordered as the values.
+  double high = std::max(bound, 1e-300);
+  for (int doublings = 0; !reaches(high); ++doublings) {
+    high *= 2.0;
+    if (!std::isfinite(high) || doublings > 2100) return kInf;  // e.g. a weight of 0
   }
-  if (!std::isfinite(x)) return kInf;
-  int guard = 0;
-  while (!reaches(x)) {
-    x = std::nextafter(x, kInf);
-    if (!std::isfinite(x) || ++guard > 64) return kInf;
+  uint64_t lo = 0, hi = std::bit_cast<uint64_t>(high);  // reaches(lo) false, reaches(hi) true
+  while (hi - lo > 1) {
+    const uint64_t mid = lo + (hi - lo) / 2;
+    if (reaches(std::bit_cast<double>(mid))) {
+      hi = mid;
+    } else {
+      lo = mid;
+    }
   }
-  while (x > 0.0 && reaches(std::nextafter(x, 0.0)) && ++guard <= 128) x = std::nextafter(x, 0.0);
-  return x;
+  return std::bit_cast<double>(hi);
 }
 
 double Aggregate(Aggregation aggregation, std::span<const double> values,

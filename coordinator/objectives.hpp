@@ -22,14 +22,15 @@ double ObjectiveValue(const CandidateEvaluation& evaluation, Objective objective
 /// The episode integral an objective is.
 sim::CostIntegral IntegralOf(Objective objective);
 
-/// The bound on one scenario's objective value that makes the aggregate reach `bound` whatever
-/// the other scenarios give (they are >= 0): the least x >= 0 with
-/// Aggregate(aggregation, e_k x, weights) >= bound, e_k x the vector that is x at k and 0
-/// elsewhere; +inf when no x does (bound +inf, or a weight of 0). Aggregate is non-decreasing in
-/// every value (non-negative weights), so a scenario stopped at this bound leaves the aggregate
-/// >= bound as well, in floating point too (docs/pruning.md). `scenarios` = weights.size() >= 1.
-double ScenarioBound(Aggregation aggregation, size_t k, std::span<const double> weights,
-                     double bound);
+/// The bound on scenario k's objective value (k = before.size()) that makes the aggregate reach
+/// `bound` whatever the later scenarios give (they are >= 0), given the values of the scenarios
+/// before it: the least x >= 0 with Aggregate(aggregation, (before, x, 0, ..., 0), weights) >=
+/// bound; 0 when `before` alone reaches it; +inf when no x does (bound +inf, or a weight of 0).
+/// Aggregate is non-decreasing in every value (weights >= 0), so a scenario stopped at this bound
+/// leaves the aggregate >= bound as well, in floating point too (docs/pruning.md).
+/// Precondition: before.size() < weights.size().
+double ScenarioBound(Aggregation aggregation, std::span<const double> before,
+                     std::span<const double> weights, double bound);
 
 /// mean, max or sum_i weights[i] * values[i]. Any +inf or NaN value makes the result +inf.
 /// Precondition: values non-empty; weights the same size as values (used by kWeightedSum only).

@@ -37,23 +37,50 @@ Expected<std::vector<ScoredCandidate>> ScoreCandidates(
   const size_t scenarios = setup.scenarios.size();
   std::vector<double> weights(scenarios);
   for (size_t s = 0; s < scenarios; ++s) weights[s] = setup.scenarios[s].weight;
-  std::vector<EvaluationJob> jobs;
-  jobs.reserve(candidates.size() * scenarios);
-  for (size_t i = 0; i < candidates.size(); ++i) {
+  const Objective objective = setup.objectives.front();
+  std::vector<CandidateEvaluation> all(candidates.size() * scenarios);  // [i * scenarios + s]
+  if (bounds.empty() || scenarios == 1) {
+    // Every (candidate, scenario) in one batch.
+    std::vector<EvaluationJob> jobs;
+    jobs.reserve(candidates.size() * scenarios);
+    for (size_t i = 0; i < candidates.size(); ++i) {
+      for (size_t s = 0; s < scenarios; ++s) {
+        EvaluationJob& job = jobs.emplace_back(EvaluationJob{candidates[i], static_cast<int>(s)});
+        job.bound_on = IntegralOf(objective);
+        if (!bounds.empty()) job.cost_bound = ScenarioBound(setup.aggregation, {}, weights, bounds[i]);
+      }
+    }
+    auto evaluated = evaluator.Evaluate(jobs);
+    if (!evaluated.ok()) return evaluated.status();
+    all = std::move(*evaluated);
+  } else {
+    // Pruning over several scenarios: the cases in config order, one batch per case (all the
+    // candidates' episodes of it), so that each case's bound counts what the cases before it
+    // gave (docs/pruning.md). A candidate already sure to reach its bound gets 0: its episode
+    // stops after one step.
+    std::vector<std::vector<double>> before(candidates.size());
     for (size_t s = 0; s < scenarios; ++s) {
-      EvaluationJob& job = jobs.emplace_back(EvaluationJob{candidates[i], static_cast<int>(s)});
-      job.bound_on = IntegralOf(setup.objectives.front());
-      if (!bounds.empty()) job.cost_bound = ScenarioBound(setup.aggregation, s, weights, bounds[i]);
+      std::vector<EvaluationJob> jobs;
+      jobs.reserve(candidates.size());
+      for (size_t i = 0; i < candidates.size(); ++i) {
+        EvaluationJob& job = jobs.emplace_back(EvaluationJob{candidates[i], static_cast<int>(s)});
+        job.bound_on = IntegralOf(objective);
+        job.cost_bound = ScenarioBound(setup.aggregation, before[i], weights, bounds[i]);
+      }
+      auto evaluated = evaluator.Evaluate(jobs);
+      if (!evaluated.ok()) return evaluated.status();
+      for (size_t i = 0; i < candidates.size(); ++i) {
+        before[i].push_back(ObjectiveValue((*evaluated)[i], objective));
+        all[i * scenarios + s] = std::move((*evaluated)[i]);
+      }
     }
   }
-  auto evaluated = evaluator.Evaluate(jobs);
-  if (!evaluated.ok()) return evaluated.status();
 
   std::vector<ScoredCandidate> scored(candidates.size());
   std::vector<double> values(scenarios);
   for (size_t i = 0; i < candidates.size(); ++i) {
     ScoredCandidate& out = scored[i];
-    const CandidateEvaluation* first = &(*evaluated)[i * scenarios];
+    const CandidateEvaluation* first = &all[i * scenarios];
     out.cached = true;
     out.worker = first[0].worker;
     for (size_t s = 0; s < scenarios; ++s) {

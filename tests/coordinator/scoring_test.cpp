@@ -10,6 +10,8 @@
 #include <random>
 #include <string>
 
+#include <algorithm>
+
 #include <gtest/gtest.h>
 
 #include "coordinator/scoring.hpp"
@@ -50,40 +52,54 @@ TEST(ScoringTest, ExactNumberIsTheShortestAndNamesTheSpecialValues) {
 }
 
 // Exact pruning over several scenarios (issue 14): a scenario stopped at its ScenarioBound leaves
-// the aggregate at or above the candidate's bound whatever the other scenarios give (>= 0), and
-// the bound is the least such value, in floating point, for each aggregation.
+// the aggregate at or above the candidate's bound whatever the later scenarios give (>= 0), given
+// the values of the scenarios before it, and the bound is the least such value, in floating
+// point, for each aggregation.
 TEST(ScoringTest, AScenarioBoundIsTheLeastValueThatMakesTheAggregateReachTheBound) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> magnitude(-3.0, 8.0);
+  auto value = [&] { return std::pow(10.0, magnitude(rng)); };
   for (Aggregation aggregation : {Aggregation::kMean, Aggregation::kMax, Aggregation::kWeightedSum}) {
     for (size_t n : {1u, 2u, 3u, 7u}) {
       std::vector<double> weights(n);
       for (double& w : weights) w = std::pow(10.0, magnitude(rng) / 4);
-      for (int trial = 0; trial < 200; ++trial) {
-        const double bound = std::pow(10.0, magnitude(rng));
+      for (int trial = 0; trial < 300; ++trial) {
+        const double bound = value();
         const size_t k = static_cast<size_t>(trial) % n;
-        const double x = ScenarioBound(aggregation, k, weights, bound);
+        // The cases before k: nothing yet (0) in a third of the trials, else values that stay
+        // below the bound together.
+        std::vector<double> before(k);
+        for (double& b : before) b = trial % 3 == 0 ? 0.0 : bound * 1e-3 * magnitude(rng) / 8;
+        for (double& b : before) b = std::max(b, 0.0);
+        const double x = ScenarioBound(aggregation, before, weights, bound);
         ASSERT_TRUE(std::isfinite(x)) << ToString(aggregation) << " n=" << n;
         std::vector<double> values(n, 0.0);
+        std::copy(before.begin(), before.end(), values.begin());
+        auto aggregate = [&] { return n == 1 ? values[0] : Aggregate(aggregation, values, weights); };
         values[k] = x;
-        const double at = n == 1 ? x : Aggregate(aggregation, values, weights);
-        EXPECT_GE(at, bound) << ToString(aggregation) << " n=" << n << " bound=" << bound;
-        values[k] = std::nextafter(x, 0.0);
-        const double below = n == 1 ? values[k] : Aggregate(aggregation, values, weights);
-        EXPECT_LT(below, bound) << "not the least: " << ToString(aggregation) << " n=" << n;
-        // Whatever the others give, the aggregate stays at or above the bound.
-        for (size_t j = 0; j < n; ++j) values[j] = j == k ? x : std::abs(magnitude(rng));
-        if (n > 1) {
-          EXPECT_GE(Aggregate(aggregation, values, weights), bound);
+        EXPECT_GE(aggregate(), bound) << ToString(aggregation) << " n=" << n << " bound=" << bound;
+        if (x > 0.0) {
+          values[k] = std::nextafter(x, 0.0);
+          EXPECT_LT(aggregate(), bound) << "not the least: " << ToString(aggregation) << " n=" << n;
         }
+        // Whatever the later cases give, the aggregate stays at or above the bound.
+        values[k] = x;
+        for (size_t j = k + 1; j < n; ++j) values[j] = value();
+        EXPECT_GE(aggregate(), bound);
       }
     }
   }
   const std::vector<double> weights = {1.0, 0.0};
-  EXPECT_EQ(ScenarioBound(Aggregation::kWeightedSum, 1, weights, 5.0), kInf) << "weight 0";
-  EXPECT_EQ(ScenarioBound(Aggregation::kMean, 0, weights, kInf), kInf) << "no bound";
-  EXPECT_EQ(ScenarioBound(Aggregation::kMax, 0, weights, 0.0), 0.0);
+  EXPECT_EQ(ScenarioBound(Aggregation::kWeightedSum, std::vector<double>{0.0}, weights, 5.0), kInf)
+      << "weight 0";
+  EXPECT_EQ(ScenarioBound(Aggregation::kMean, {}, weights, kInf), kInf) << "no bound";
+  EXPECT_EQ(ScenarioBound(Aggregation::kMax, {}, weights, 0.0), 0.0);
+  // The cases before already reach it (or one failed): 0, the episode may stop at once.
+  EXPECT_EQ(ScenarioBound(Aggregation::kMean, std::vector<double>{12.0}, weights, 5.0), 0.0);
+  EXPECT_EQ(ScenarioBound(Aggregation::kMean, std::vector<double>{kInf}, weights, 5.0), 0.0);
+  // The mean of two: twice the bound less what the first case gave.
+  EXPECT_DOUBLE_EQ(ScenarioBound(Aggregation::kMean, std::vector<double>{4.0}, weights, 5.0), 6.0);
 }
 
 }  // namespace
