@@ -183,6 +183,27 @@ TEST(PruningTest, SeveralScenariosKeepThePathForEachAggregation) {
   }
 }
 
+// A multi-objective run is not pruned (docs/pruning.md): its jobs carry no bound, and it is the
+// same run with prune on or off.
+TEST(PruningTest, AMultiObjectiveRunSimulatesEveryEpisodeWhole) {
+  const std::string text =
+      PaperShort("swarm_size: 8 cache: false") + " cost { objectives: [ISE, EFFORT] }";
+  const std::string off = TempDir("mo-off"), on = TempDir("mo-on");
+  const TuningResult a = RunIt(MakeSetup(text, false), off);
+  const TuningResult b = RunIt(MakeSetup(text, true), on);
+  EXPECT_EQ(b.episodes_pruned, 0);
+  EXPECT_EQ(a.rhs_evaluations, b.rhs_evaluations);
+  EXPECT_GT(b.rhs_evaluations, 0);
+  std::ifstream ea(off + "/evaluations.csv"), eb(on + "/evaluations.csv");
+  std::stringstream sa, sb;
+  sa << ea.rdbuf();
+  sb << eb.rdbuf();
+  EXPECT_EQ(sa.str(), sb.str());
+  EXPECT_EQ(sb.str().find("pruned"), std::string::npos);
+  fs::remove_all(off);
+  fs::remove_all(on);
+}
+
 // A pruned run stopped and resumed equals the same run done at once: the refilled cache holds
 // pruned rows as "cost >= x" exactly as the live cache did, so even the cache hits and the rows'
 // lower bounds agree (one scenario and two).
