@@ -2,6 +2,8 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <numbers>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -145,11 +147,21 @@ Status ConvertSeaState(const pb::SeaState& in, const std::string& field, const C
     }
     out.gamma = in.gamma();
   }
-  const auto finite = [&](double v, const char* name) {
-    return std::isfinite(v) ? Status::Ok() : check.Fail(field + "." + name, Num(v), "must be finite");
+  // A direction in radians within one turn either way; a larger one is almost always degrees
+  // typed by mistake (issue 16: `90` was accepted silently), so it is refused with the radians.
+  const auto direction = [&](double v, const char* name) {
+    if (!std::isfinite(v)) return check.Fail(field + "." + name, Num(v), "must be finite");
+    if (std::abs(v) > 2.0 * std::numbers::pi) {
+      char radians[32];
+      std::snprintf(radians, sizeof radians, "%.6g", v * std::numbers::pi / 180.0);
+      return check.Fail(field + "." + name, Num(v),
+                        "must be in [-2 pi, 2 pi] (radians; for " + Num(v) + " degrees write " +
+                            radians + ")");
+    }
+    return Status::Ok();
   };
-  DPTUNE_RETURN_IF_ERROR(finite(in.wave_direction_rad(), "wave_direction_rad"));
-  DPTUNE_RETURN_IF_ERROR(finite(in.current_direction_rad(), "current_direction_rad"));
+  DPTUNE_RETURN_IF_ERROR(direction(in.wave_direction_rad(), "wave_direction_rad"));
+  DPTUNE_RETURN_IF_ERROR(direction(in.current_direction_rad(), "current_direction_rad"));
   DPTUNE_RETURN_IF_ERROR(
       NonNegativeFinite(in.current_speed_mps(), field + ".current_speed_mps", check));
   out.wave_direction_rad = in.wave_direction_rad();
@@ -160,7 +172,7 @@ Status ConvertSeaState(const pb::SeaState& in, const std::string& field, const C
     out.wind_speed_mps = in.wind_speed_mps();
   }
   if (in.has_wind_direction_rad()) {
-    DPTUNE_RETURN_IF_ERROR(finite(in.wind_direction_rad(), "wind_direction_rad"));
+    DPTUNE_RETURN_IF_ERROR(direction(in.wind_direction_rad(), "wind_direction_rad"));
     out.wind_direction_rad = in.wind_direction_rad();
   }
   if (in.has_components()) {

@@ -35,7 +35,6 @@ namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
-
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 

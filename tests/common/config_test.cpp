@@ -296,6 +296,13 @@ TEST(ConfigTest, SeaStateGammaBelowOne) {
 TEST(ConfigTest, SeaStateDirectionNotFinite) {
   EXPECT_THAT(SeaStateError("code: 3 wave_direction_rad: inf"),
               HasSubstr("sea_state.wave_direction_rad = inf: must be finite"));
+  // Degrees typed where radians belong are refused, with the radians to write (issue 16).
+  EXPECT_THAT(SeaStateError("code: 3 wave_direction_rad: 90"),
+              HasSubstr("sea_state.wave_direction_rad = 90: must be in [-2 pi, 2 pi] (radians; "
+                        "for 90 degrees write 1.5708"));
+  EXPECT_THAT(SeaStateError("code: 3 current_direction_rad: -45"),
+              HasSubstr("sea_state.current_direction_rad = -45"));
+  EXPECT_THAT(SeaStateError("code: 3 wind_direction_rad: 180"), HasSubstr("write 3.14159"));
   EXPECT_THAT(SeaStateError("code: 3 current_direction_rad: nan"),
               HasSubstr("sea_state.current_direction_rad = nan: must be finite"));
   EXPECT_THAT(SeaStateError("code: 3 wind_direction_rad: -inf"),
