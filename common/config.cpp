@@ -501,6 +501,22 @@ Expected<sim::EpisodeSpec> ToEpisodeSpec(const pb::RunConfig& config, const std:
   DPTUNE_RETURN_IF_ERROR(
       ConvertIntegrator(config.integrator(), spec.scenario.t_final_s, check, spec.integrator));
   spec.cost.wrap_heading = config.cost().wrap_heading();
+  if (const auto& w = config.cost().weights(); !w.empty()) {
+    if (w.size() != 3) {
+      return check.Fail("cost.weights", std::to_string(w.size()) + " values",
+                        "must be 3 (x, y, psi), or none for [1, 1, 1]");
+    }
+    for (int i = 0; i < 3; ++i) {
+      if (!std::isfinite(w[i]) || w[i] < 0.0) {
+        return check.Fail("cost.weights[" + std::to_string(i) + "]", Num(w[i]),
+                          "must be finite and >= 0");
+      }
+    }
+    if (w[0] == 0.0 && w[1] == 0.0 && w[2] == 0.0) {
+      return check.Fail("cost.weights", "[0, 0, 0]", "must not all be 0 (nothing would be scored)");
+    }
+    spec.cost.weights = sim::Vec3(w[0], w[1], w[2]);
+  }
   DPTUNE_RETURN_IF_ERROR(ConvertThrusters(config.thrusters(), check, spec.thrusters));
   // Sinusoidal disturbances (sea states) as tables, once per spec: every episode of the spec,
   // on every thread and worker, then looks b(t) up instead of summing its sines

@@ -271,6 +271,24 @@ std::string SeaStateError(const std::string& fields) {
   return EpisodeError("disturbance { phase { sea_state { " + fields + " } } }");
 }
 
+TEST(ConfigTest, CostWeightsAreThreeNonNegativeNotAllZero) {
+  auto weights = [](const std::string& list) {
+    auto config = ParseConfigText("cost { weights: [" + list + "] }", "test.textproto");
+    EXPECT_TRUE(config.ok()) << config.status().message();
+    auto spec = ToEpisodeSpec(*config, "test.textproto");
+    return spec.ok() ? std::string("ok ") + std::to_string(spec->cost.weights.z())
+                     : spec.status().message();
+  };
+  EXPECT_EQ(weights("1, 1, 100"), "ok 100.000000");
+  EXPECT_THAT(weights("1, 1"), HasSubstr("test.textproto: cost.weights = 2 values: must be 3"));
+  EXPECT_THAT(weights("1, -1, 1"), HasSubstr("cost.weights[1] = -1: must be finite and >= 0"));
+  EXPECT_THAT(weights("1, 1, inf"), HasSubstr("cost.weights[2] = inf"));
+  EXPECT_THAT(weights("0, 0, 0"), HasSubstr("must not all be 0"));
+  auto plain = ToEpisodeSpec(*ParseConfigText("", "test.textproto"), "test.textproto");
+  ASSERT_TRUE(plain.ok());
+  EXPECT_EQ(plain->cost.weights, sim::Vec3(1, 1, 1));
+}
+
 TEST(ConfigTest, SeaStateCodeOutOfRange) {
   EXPECT_THAT(SeaStateError("code: 10"),
               HasSubstr("test.textproto: disturbance.phase[0].sea_state.code = 10: must be in "

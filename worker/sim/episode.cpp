@@ -52,6 +52,8 @@ ClosedLoop::ClosedLoop(const EpisodeSpec& spec)
     : terms_(spec.vessel, spec.controller),
       setpoint_(spec.scenario.setpoint),
       wrap_heading_(spec.cost.wrap_heading),
+      weights_(spec.cost.weights),
+      weighted_(spec.cost.weights != Vec3::Ones()),
       max_force_(LimitOrInfinity(spec.thrusters.max_force)),
       max_rate_(LimitOrInfinity(spec.thrusters.max_rate)),
       inverse_time_constant_(1.0 / (spec.thrusters.time_constant_s > 0.0

@@ -58,6 +58,8 @@ inline constexpr double kDefaultActuatorTimeConstantS = 1.0;
 
 struct CostParams {
   bool wrap_heading = false;  ///< wrap the cost's heading error into [-pi, pi] (the paper does not)
+  /// Per-axis weights of the error in ISE, IAE and ITAE (cost.weights); (1, 1, 1) is the paper.
+  Vec3 weights = Vec3::Ones();
 };
 
 struct EpisodeSpec {
@@ -180,6 +182,8 @@ class ClosedLoop {
   ControllerTerms terms_;
   Vec3 setpoint_;
   bool wrap_heading_;
+  Vec3 weights_;
+  bool weighted_;   ///< weights_ != (1, 1, 1): the paper's episode keeps its own arithmetic
   Vec3 max_force_;  ///< +inf where unlimited
   Vec3 max_rate_;   ///< +inf where unlimited
   double inverse_time_constant_;

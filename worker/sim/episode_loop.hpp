@@ -59,8 +59,14 @@ void ClosedLoop::operator()(double t, const std::type_identity_t<StateOf<N>>& x,
   // Update law (11).
   dxdt.template segment<3>(kZ3) = Z3Dot(terms_, rot, e);
   const Vec3 cost_error = CostError(e);
-  const double abs_sum = cost_error.cwiseAbs().sum();
-  dxdt[kIse] = cost_error.squaredNorm();
+  double abs_sum = 0.0;
+  if (weighted_) {
+    abs_sum = weights_.dot(cost_error.cwiseAbs());
+    dxdt[kIse] = weights_.dot(cost_error.cwiseAbs2());
+  } else {
+    abs_sum = cost_error.cwiseAbs().sum();
+    dxdt[kIse] = cost_error.squaredNorm();
+  }
   dxdt[kIae] = abs_sum;
   dxdt[kItae] = t * abs_sum;
   dxdt[kEffort] = tau.squaredNorm();

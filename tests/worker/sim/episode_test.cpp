@@ -219,5 +219,37 @@ TEST(EpisodeTest, RunningCostIntegralsNeverDecrease) {
   }
 }
 
+// cost.weights (issue 16): per-axis weights of the error in ISE, IAE and ITAE. (1, 1, 1) is the
+// paper's episode bit for bit; one weight per axis splits the cost into the axes' own integrals,
+// which add up to the unweighted one within the integrator's accuracy (the cost integrals are
+// states of the error-controlled ODE, so each weighting takes slightly different steps: 1e-5
+// relative is ten times the tolerance rtol = 1e-6 gives the paper's ISE against RK4).
+TEST(EpisodeTest, CostWeightsWeighEachAxisError) {
+  const EpisodeSpec paper;
+  const EpisodeResult plain = RunEpisode(paper);
+  EpisodeSpec ones = paper;
+  ones.cost.weights = Vec3(1.0, 1.0, 1.0);
+  const EpisodeResult same = RunEpisode(ones);
+  EXPECT_EQ(same.ise, plain.ise);
+  EXPECT_EQ(same.itae, plain.itae);
+  EXPECT_EQ(same.rhs_evaluations, plain.rhs_evaluations);
+  Vec3 ise_axis, iae_axis;
+  for (int axis = 0; axis < 3; ++axis) {
+    EpisodeSpec one = paper;
+    one.cost.weights = Vec3::Unit(axis);
+    const EpisodeResult r = RunEpisode(one);
+    ASSERT_TRUE(r.ok());
+    EXPECT_GT(r.ise, 0.0) << axis;
+    ise_axis[axis] = r.ise;
+    iae_axis[axis] = r.iae;
+  }
+  EXPECT_NEAR(ise_axis.sum(), plain.ise, 1e-5 * plain.ise);
+  EXPECT_NEAR(iae_axis.sum(), plain.iae, 1e-5 * plain.iae);
+  EpisodeSpec heavy_heading = paper;
+  heavy_heading.cost.weights = Vec3(1.0, 1.0, 100.0);
+  const double weighted = ise_axis.x() + ise_axis.y() + 100.0 * ise_axis.z();
+  EXPECT_NEAR(RunEpisode(heavy_heading).ise, weighted, 1e-5 * weighted);
+}
+
 }  // namespace
 }  // namespace dptune::sim
