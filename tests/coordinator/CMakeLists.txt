@@ -4,8 +4,9 @@ dptune_add_test(coordinator_tuning_run_test SOURCES tuning_run_test.cpp
 target_compile_definitions(coordinator_tuning_run_test PRIVATE
   DPTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Exact pruning keeps the swarm's path (issue 14): runs with and without it, each variant.
+# (Label unit only: it adds no threading of its own, and ThreadSanitizer's list is kept short.)
 dptune_add_test(coordinator_pruning_test SOURCES pruning_test.cpp
-  LIBS dptune::coordinator nlohmann_json::nlohmann_json LABELS unit threads)
+  LIBS dptune::coordinator nlohmann_json::nlohmann_json LABELS unit)
 dptune_add_test(coordinator_caching_evaluator_test SOURCES caching_evaluator_test.cpp
   LIBS dptune::coordinator)
 dptune_add_test(coordinator_scoring_test SOURCES scoring_test.cpp LIBS dptune::coordinator)

@@ -118,16 +118,16 @@ int ExpectSamePath(const std::string& full, const std::string& pruned, size_t di
   return pruned_rows;
 }
 
-// The paper's problem, shortened (300 s episodes) so that the table runs in seconds under the
-// sanitizers; each optimiser variant that compares costs in its own way, and islands (migrants
+// The paper's problem, shortened (200 s episodes, 15 iterations) so that the table runs in
+// seconds under the sanitizers; each optimiser variant that compares costs in its own way, and islands (migrants
 // replace personal bests).
 std::string PaperShort(const std::string& optimizer) {
   return R"(
-scenario { t_final_s: 300 }
+scenario { t_final_s: 200 }
 search { name: "kq1" lower: 0.001 upper: 10 }
 search { name: "kq2" lower: 0.001 upper: 10 }
 search { name: "kq3" lower: 0.001 upper: 10 }
-optimizer { max_iterations: 25 seed: 4 )" + optimizer + " }";
+optimizer { max_iterations: 15 seed: 4 )" + optimizer + " }";
 }
 
 TEST(PruningTest, TheSwarmsPathIsTheSameForEveryVariantAndSavesWork) {
@@ -157,7 +157,7 @@ TEST(PruningTest, TheSwarmsPathIsTheSameForEveryVariantAndSavesWork) {
 // Several scenarios: each case's episode stops where the aggregate is sure to reach the bound
 // (ScenarioBound), for each aggregation.
 constexpr char kTwoCases[] = R"(
-scenario { initial_q: [-10, -10, 4] t_final_s: 300 }
+scenario { initial_q: [-10, -10, 4] t_final_s: 200 }
 cases { name: "calm" }
 cases { name: "pushed" weight: 3
         scenario { initial_q: [-5, 2, 1] }

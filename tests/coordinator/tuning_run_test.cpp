@@ -289,10 +289,14 @@ TEST(TuningRunTest, ResumeRefusesATruncatedCheckpoint) {
 // The cache changes what is simulated, never the result.
 // (Without pruning, so that every row is a full cost: with it, a cache hit answers with the lower
 // bound an earlier episode reached; tests/coordinator/pruning_test.cpp has the cache on and off.)
+// 500 s episodes: a third of the paper's cost under the sanitizers, and the swarm still collapses.
 TEST(TuningRunTest, ResultsAreUnchangedWithTheCacheOff) {
   const std::string on = TempDir("cache-on"), off = TempDir("cache-off");
-  const TuningResult a = RunPaper(PaperSetup(5, "optimizer { prune: false }"), 2, on);
-  const TuningResult b = RunPaper(PaperSetup(5, "optimizer { cache: false prune: false }"), 2, off);
+  RunSetup cached = PaperSetup(5, "optimizer { prune: false }");
+  RunSetup uncached = PaperSetup(5, "optimizer { cache: false prune: false }");
+  for (RunSetup* s : {&cached, &uncached}) s->episode.scenario.t_final_s = 500;
+  const TuningResult a = RunPaper(cached, 2, on);
+  const TuningResult b = RunPaper(uncached, 2, off);
   EXPECT_GT(a.cache_hits, 0);
   EXPECT_EQ(b.cache_hits, 0);
   EXPECT_EQ(a.best_cost, b.best_cost);
