@@ -82,12 +82,8 @@ struct RunStatusPublisher::Impl {
   // On the run's thread only: both read the evaluator's registry and scheduler.
   void CountWorkers() {
     status.workers_alive = workers_alive ? static_cast<uint32_t>(workers_alive()) : 0;
-    if (worker_jobs) {
-      status.workers = worker_jobs();
-      if (status.workers.size() > messages::kMaxRunWorkers) {
-        status.workers.resize(messages::kMaxRunWorkers);
-      }
-    }
+    // (Encode keeps the first kMaxRunWorkers: the most jobs, as jobs_by_worker sorts them.)
+    if (worker_jobs) status.workers = worker_jobs();
   }
 
   // Caller holds mutex.

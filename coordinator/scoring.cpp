@@ -77,7 +77,6 @@ Expected<std::vector<ScoredCandidate>> ScoreCandidates(
   }
 
   std::vector<ScoredCandidate> scored(candidates.size());
-  std::vector<double> values(scenarios);
   for (size_t i = 0; i < candidates.size(); ++i) {
     ScoredCandidate& out = scored[i];
     const CandidateEvaluation* first = &all[i * scenarios];

@@ -15,16 +15,6 @@ CandidateEvaluation EvaluateCandidate(const sim::EpisodeSpec& base,
   return EvaluationOf(sim::RunEpisode(spec, options));
 }
 
-double IntegralValue(const CandidateEvaluation& e, sim::CostIntegral integral) {
-  switch (integral) {
-    case sim::CostIntegral::kSquaredError: return e.ise;
-    case sim::CostIntegral::kAbsoluteError: return e.iae;
-    case sim::CostIntegral::kTimeAbsoluteError: return e.itae;
-    case sim::CostIntegral::kControlEffort: return e.effort;
-  }
-  return e.ise;
-}
-
 CandidateEvaluation EvaluationOf(const sim::EpisodeResult& r) {
   CandidateEvaluation e;
   e.cost = r.cost();

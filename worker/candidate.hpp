@@ -25,8 +25,19 @@ struct CandidateEvaluation {
   std::string worker;      ///< who simulated it ("local" in process)
 };
 
-/// The value of one of its integrals (whatever its status).
-double IntegralValue(const CandidateEvaluation& evaluation, sim::CostIntegral integral);
+/// The value of one of the integrals of an episode's outcome (whatever its status): of a
+/// CandidateEvaluation, or of anything else that carries ise, iae, itae and effort (a Result's
+/// entry).
+template <typename Outcome>
+double IntegralValue(const Outcome& outcome, sim::CostIntegral integral) {
+  switch (integral) {
+    case sim::CostIntegral::kSquaredError: return outcome.ise;
+    case sim::CostIntegral::kAbsoluteError: return outcome.iae;
+    case sim::CostIntegral::kTimeAbsoluteError: return outcome.itae;
+    case sim::CostIntegral::kControlEffort: return outcome.effort;
+  }
+  return outcome.ise;
+}
 
 /// What a worker sends back of an episode's result.
 CandidateEvaluation EvaluationOf(const sim::EpisodeResult& result);

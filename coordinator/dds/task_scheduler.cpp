@@ -21,17 +21,6 @@ sim::EpisodeStatus ToEpisodeStatus(JobStatus s) {
   }
 }
 
-// The value a pruned answer stopped at, of the integral its bound was on.
-double PrunedValue(const messages::ResultMessage::Entry& e, sim::CostIntegral on) {
-  switch (on) {
-    case sim::CostIntegral::kSquaredError: return e.ise;
-    case sim::CostIntegral::kAbsoluteError: return e.iae;
-    case sim::CostIntegral::kTimeAbsoluteError: return e.itae;
-    case sim::CostIntegral::kControlEffort: return e.effort;
-  }
-  return e.ise;
-}
-
 size_t CeilDiv(size_t a, size_t b) { return b == 0 ? a : (a + b - 1) / b; }
 
 }  // namespace
@@ -408,7 +397,7 @@ std::vector<Drop> TaskScheduler::OnResult(const messages::ResultMessage& r, Time
                        "job " + std::to_string(e.job_id) + " pruned, but it had no cost bound"});
       continue;
     }
-    if (e.status == JobStatus::kPruned && PrunedValue(e, j->spec.bound_on) < j->spec.cost_bound) {
+    if (e.status == JobStatus::kPruned && IntegralValue(e, j->spec.bound_on) < j->spec.cost_bound) {
       Count("cost", 1);
       drops.push_back({"cost", r.worker_id,
                        "job " + std::to_string(e.job_id) + " pruned below its cost bound"});

@@ -130,32 +130,41 @@ search { name: "kq3" lower: 0.001 upper: 10 }
 optimizer { max_iterations: 15 seed: 4 )" + optimizer + " }";
 }
 
+// Runs `text` with and without pruning: the same path (ExpectSamePath), something pruned, and less
+// work with pruning.
+void ExpectPruningKeepsThePath(const std::string& text, size_t dimension) {
+  const std::string full = TempDir("full"), pruned = TempDir("pruned");
+  const TuningResult a = RunIt(MakeSetup(text, false), full);
+  const TuningResult b = RunIt(MakeSetup(text, true), pruned);
+  EXPECT_EQ(a.best_cost, b.best_cost);
+  EXPECT_EQ(a.best_position, b.best_position);
+  EXPECT_GT(ExpectSamePath(full, pruned, dimension), 0) << "nothing was pruned";
+  EXPECT_LT(b.rhs_evaluations, a.rhs_evaluations);
+  EXPECT_EQ(ReadJson(pruned + "/best.json")["rhs_evaluations"], b.rhs_evaluations);
+  fs::remove_all(full);
+  fs::remove_all(pruned);
+}
+
+// Each optimiser variant, with and without the cache, and each single objective (the bound is on
+// the objective's own integral).
 TEST(PruningTest, TheSwarmsPathIsTheSameForEveryVariantAndSavesWork) {
   const std::vector<std::string> variants = {
-      "swarm_size: 12 max_stall_iterations: 8 cache: false",
-      "swarm_size: 12 variant: MATLAB cache: false",
-      "swarm_size: 12 topology: RING cache: false",
-      "swarm_size: 6 islands: 3 migration_interval: 3 cache: false",
-      "swarm_size: 12 max_stall_iterations: 8 cache: true",
+      PaperShort("swarm_size: 12 max_stall_iterations: 8 cache: false"),
+      PaperShort("swarm_size: 12 variant: MATLAB cache: false"),
+      PaperShort("swarm_size: 12 topology: RING cache: false"),
+      PaperShort("swarm_size: 6 islands: 3 migration_interval: 3 cache: false"),
+      PaperShort("swarm_size: 12 max_stall_iterations: 8 cache: true"),
+      PaperShort("swarm_size: 12 cache: false") + " cost { objectives: [ITAE] }",
+      PaperShort("swarm_size: 12 cache: false") + " cost { objectives: [EFFORT] }",
   };
-  for (const std::string& v : variants) {
-    SCOPED_TRACE(v);
-    const std::string text = PaperShort(v);
-    const std::string full = TempDir("full"), pruned = TempDir("pruned");
-    const TuningResult a = RunIt(MakeSetup(text, false), full);
-    const TuningResult b = RunIt(MakeSetup(text, true), pruned);
-    EXPECT_EQ(a.best_cost, b.best_cost);
-    EXPECT_EQ(a.best_position, b.best_position);
-    EXPECT_GT(ExpectSamePath(full, pruned, 3), 0) << "nothing was pruned";
-    EXPECT_LT(b.rhs_evaluations, a.rhs_evaluations);
-    EXPECT_EQ(ReadJson(pruned + "/best.json")["rhs_evaluations"], b.rhs_evaluations);
-    fs::remove_all(full);
-    fs::remove_all(pruned);
+  for (const std::string& text : variants) {
+    SCOPED_TRACE(text.substr(text.find("optimizer")));
+    ExpectPruningKeepsThePath(text, 3);
   }
 }
 
-// Several scenarios: each case's episode stops where the aggregate is sure to reach the bound
-// (ScenarioBound), for each aggregation.
+// Several scenarios: each case's episode stops where the aggregate is sure to reach the bound,
+// counting the cases before it (ScenarioBound), for each aggregation.
 constexpr char kTwoCases[] = R"(
 scenario { initial_q: [-10, -10, 4] t_final_s: 200 }
 cases { name: "calm" }
@@ -170,16 +179,8 @@ optimizer { swarm_size: 10 max_iterations: 12 max_stall_iterations: 100 seed: 2 
 TEST(PruningTest, SeveralScenariosKeepThePathForEachAggregation) {
   for (const char* aggregation : {"MEAN", "MAX", "WEIGHTED_SUM"}) {
     SCOPED_TRACE(aggregation);
-    const std::string text = std::string(kTwoCases) + "cost { aggregation: " + aggregation + " }";
-    const std::string full = TempDir("cases-full"), pruned = TempDir("cases-pruned");
-    const TuningResult a = RunIt(MakeSetup(text, false), full);
-    const TuningResult b = RunIt(MakeSetup(text, true), pruned);
-    EXPECT_EQ(a.best_cost, b.best_cost);
-    EXPECT_EQ(a.best_position, b.best_position);
-    EXPECT_GT(ExpectSamePath(full, pruned, 2), 0) << "nothing was pruned";
-    EXPECT_LT(b.rhs_evaluations, a.rhs_evaluations);
-    fs::remove_all(full);
-    fs::remove_all(pruned);
+    ExpectPruningKeepsThePath(std::string(kTwoCases) + "cost { aggregation: " + aggregation + " }",
+                              2);
   }
 }
 
@@ -227,12 +228,7 @@ TEST(PruningTest, AStoppedAndResumedPrunedRunEqualsOneRun) {
     const auto a = ReadCsv(whole + "/evaluations.csv");
     const auto b = ReadCsv(parts + "/evaluations.csv");
     ASSERT_EQ(a.size(), b.size());
-    for (size_t r = 0; r < a.size(); ++r) {
-      std::vector<std::string> ra = a[r], rb = b[r];
-      const size_t worker = 2 + setup.names.size() + 3;  // worker differs in name only
-      ra[worker] = rb[worker] = "";
-      EXPECT_EQ(ra, rb) << "row " << r;
-    }
+    for (size_t r = 0; r < a.size(); ++r) EXPECT_EQ(a[r], b[r]) << "row " << r;
     fs::remove_all(whole);
     fs::remove_all(parts);
   }

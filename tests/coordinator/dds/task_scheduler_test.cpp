@@ -450,6 +450,33 @@ TEST(TaskSchedulerTest, AnswersThatDoNotMatchATaskAreDroppedWithTheirReason) {
   CheckInvariants(h.scheduler);
 }
 
+// Exact pruning over DDS: a pruned answer must have reached its job's bound on the bounded
+// integral; one below it is dropped (`cost`), one at or above it is the job's result.
+TEST(TaskSchedulerTest, APrunedAnswerCountsOnlyAtOrAboveItsBound) {
+  Harness h;
+  h.scheduler.SetWorker("w", 1, 128);
+  std::vector<JobSpec> jobs = Jobs(1);
+  jobs[0].cost_bound = 150.0;
+  jobs[0].bound_on = sim::CostIntegral::kAbsoluteError;
+  h.scheduler.StartGeneration(std::move(jobs));
+  ASSERT_EQ(h.Dispatch(kT0), 1u);
+  EXPECT_EQ(h.sent[0].jobs[0].cost_bound, 150.0);
+  ResultMessage r = Answer(h.sent[0]);
+  r.results[0].status = JobStatus::kPruned;
+  r.results[0].iae = 149.0;  // below the bound of its integral (its ISE, 100, does not count)
+  const auto drops = h.scheduler.OnResult(r, kT0);
+  ASSERT_EQ(drops.size(), 1u);
+  EXPECT_EQ(drops[0].reason, "cost");
+  EXPECT_FALSE(h.scheduler.GenerationDone());
+  r.results[0].iae = 150.0;
+  EXPECT_TRUE(h.scheduler.OnResult(r, kT0).empty());
+  ASSERT_TRUE(h.scheduler.GenerationDone());
+  const auto results = h.scheduler.TakeResults();
+  EXPECT_EQ(results[0].status, sim::EpisodeStatus::kPruned);
+  EXPECT_EQ(results[0].iae, 150.0);
+  CheckInvariants(h.scheduler);
+}
+
 TEST(TaskSchedulerTest, AnErrorAnswerIsReissuedUntilMaxAttemptsThenTheRunFails) {
   Harness h;
   h.scheduler.SetWorker("w", 1, 128);

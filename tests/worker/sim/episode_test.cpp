@@ -197,7 +197,7 @@ TEST(EpisodeTest, ACostBoundStopsTheEpisodeWhereTheIntegralReachesIt) {
 // by ~1e-16 in a few steps (1e-14 of its value). Over gains across the shipped boxes, each layout
 // and each integral, the dips add up to less than 1e-3 of kPruneMargin (1e-12 of the value): the
 // margin by which an episode must pass its bound before it stops is 1000x what rounding takes.
-TEST(EpisodeTest, RunningCostIntegralsNeverDecrease) {
+TEST(EpisodeTest, RunningCostIntegralsDipOnlyByRounding) {
   for (int variant = 0; variant < 3; ++variant) {
     for (double k : {0.001, 0.05, 1.0, 4.0, 10.0}) {
       EpisodeSpec spec;
