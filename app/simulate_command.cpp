@@ -207,7 +207,7 @@ int RunSimulate(const SimulateOptions& o) {
       std::error_code ignored;
       std::filesystem::remove(dir / "trajectory_compare.csv", ignored);
     }
-    json["trajectory_units"] = TrajectoryUnitsJson();
+    json["trajectory_units"] = TrajectoryUnitsJson(spec->units);
     if (Status s = WriteFileAtomically((dir / "metrics.json").string(), json.dump(2) + "\n");
         !s.ok()) {
       return Fail(s);

@@ -299,9 +299,11 @@ Status ConvertParticulars(const pb::VesselParticulars& in, const Checker& check,
   return Status::Ok();
 }
 
+// force_unit: what the config's forces are divided by (UnitSystem; 1 in scaled units). The
+// sea-state loads come in the model's units already (EnvironmentScaling).
 Status ConvertDisturbance(const pb::Disturbance& in, double heading_rad,
-                          const sim::EnvironmentScaling& scaling, const Checker& check,
-                          sim::Disturbance& out) {
+                          const sim::EnvironmentScaling& scaling, double force_unit,
+                          const Checker& check, sim::Disturbance& out) {
   double previous_start = -1.0;
   for (int i = 0; i < in.phase_size(); ++i) {
     const pb::DisturbancePhase& p = in.phase(i);
@@ -321,6 +323,7 @@ Status ConvertDisturbance(const pb::Disturbance& in, double heading_rad,
     }
     previous_start = p.start_time_s();
     DPTUNE_RETURN_IF_ERROR(check.Vector3(p.constant(), field + ".constant", phase.constant));
+    phase.constant /= force_unit;
     for (int j = 0; j < p.sinusoid_size(); ++j) {
       const pb::Sinusoid& s = p.sinusoid(j);
       const std::string sf = field + ".sinusoid[" + std::to_string(j) + "]";
@@ -339,8 +342,8 @@ Status ConvertDisturbance(const pb::Disturbance& in, double heading_rad,
       if (!std::isfinite(s.phase_rad())) {
         return check.Fail(sf + ".phase_rad", Num(s.phase_rad()), "must be finite");
       }
-      phase.sinusoids.push_back({static_cast<int>(s.axis()) - 1, s.amplitude(), s.frequency_hz(),
-                                 s.phase_rad()});
+      phase.sinusoids.push_back({static_cast<int>(s.axis()) - 1, s.amplitude() / force_unit,
+                                 s.frequency_hz(), s.phase_rad()});
     }
     if (p.has_sea_state()) {
       sim::SeaStateParams sea;
@@ -554,6 +557,21 @@ Expected<sim::EpisodeSpec> ToEpisodeSpec(const pb::RunConfig& config, const std:
   const Checker check(source);
   sim::EpisodeSpec spec;
 
+  // SI (docs/sea-states.md, "Units"): the built-in vessel and gains are the paper's scaled ones,
+  // so an SI config gives its own.
+  const bool si = config.vessel().units() == pb::SI;
+  if (si) {
+    const std::string why = "vessel.units = SI needs it given (the built-in default is in the "
+                            "paper's scaled units)";
+    if (config.vessel().mass().empty()) return check.Fail("vessel.mass", why);
+    if (config.vessel().damping().empty()) return check.Fail("vessel.damping", why);
+    const pb::Gains& g = config.controller().gains();
+    if (g.kq().empty()) return check.Fail("controller.gains.kq", why);
+    if (g.kp().empty()) return check.Fail("controller.gains.kp", why);
+    if (g.ki().empty()) return check.Fail("controller.gains.ki", why);
+    if (g.c().empty()) return check.Fail("controller.gains.c", why);
+  }
+
   DPTUNE_RETURN_IF_ERROR(check.Matrix3(config.vessel().mass(), "vessel.mass", spec.vessel.mass,
                                        /*positive_definite=*/true));
   DPTUNE_RETURN_IF_ERROR(check.Matrix3(config.vessel().damping(), "vessel.damping",
@@ -582,10 +600,24 @@ Expected<sim::EpisodeSpec> ToEpisodeSpec(const pb::RunConfig& config, const std:
     spec.scenario.t_final_s = s.t_final_s();
   }
 
+  // An SI config's forces into the model's units: divided by one force unit F (moments by F x 1 m),
+  // exactly (a power of two). The gains stay SI: ControllerTerms converts them.
+  double force_unit = 1.0;
+  if (si) {
+    force_unit = sim::SiForceUnit(spec.vessel.mass(0, 0));
+    spec.units.force_unit_n = force_unit;
+    spec.vessel.mass /= force_unit;
+    spec.vessel.damping /= force_unit;
+    spec.controller.disturbance_estimate /= force_unit;
+    spec.scenario.initial_p /= force_unit;
+    spec.scenario.initial_z3 /= force_unit;
+  }
+
   sim::EnvironmentScaling scaling;
   DPTUNE_RETURN_IF_ERROR(ConvertParticulars(config.vessel().particulars(), check, scaling));
+  if (si) scaling.si_force_unit_n = force_unit;
   DPTUNE_RETURN_IF_ERROR(ConvertDisturbance(config.disturbance(), spec.scenario.setpoint.z(),
-                                            scaling, check, spec.disturbance));
+                                            scaling, force_unit, check, spec.disturbance));
   DPTUNE_RETURN_IF_ERROR(
       ConvertIntegrator(config.integrator(), spec.scenario.t_final_s, check, spec.integrator));
   spec.cost.wrap_heading = config.cost().wrap_heading();
@@ -606,6 +638,8 @@ Expected<sim::EpisodeSpec> ToEpisodeSpec(const pb::RunConfig& config, const std:
     spec.cost.weights = sim::Vec3(w[0], w[1], w[2]);
   }
   DPTUNE_RETURN_IF_ERROR(ConvertThrusters(config.thrusters(), check, spec.thrusters));
+  spec.thrusters.max_force /= force_unit;
+  spec.thrusters.max_rate /= force_unit;
   // Sinusoidal disturbances (sea states) as tables, once per spec: every episode of the spec,
   // on every thread and worker, then looks b(t) up instead of summing its sines
   // (worker/sim/disturbance.hpp; docs/sea-states.md, "Cost").

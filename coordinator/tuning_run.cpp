@@ -490,7 +490,7 @@ Status WriteFinalMetrics(const fs::path& dir, const RunSetup& setup, const Final
                           {"best", NumberOrNull(scores.best.cost())}};
   const nlohmann::json baseline_cases = CasesToJson(scores.baseline, scoring);
   const nlohmann::json best_cases = CasesToJson(scores.best, scoring);
-  metrics["trajectory_units"] = TrajectoryUnitsJson();
+  metrics["trajectory_units"] = TrajectoryUnitsJson(setup.scenarios.front().episode.units);
   metrics["cases"] = nlohmann::json::array();
   for (size_t k = 0; k < setup.scenarios.size(); ++k) {
     metrics["cases"].push_back({{"name", setup.scenarios[k].name},

@@ -46,6 +46,14 @@ EpisodeSummary SimulateWithMetrics(const sim::EpisodeSpec& spec) {
     recorded.disturbance.push_back(spec.disturbance.empty() ? sim::Vec3::Zero()
                                                              : spec.disturbance.At(t));
   }
+  // Outputs are in the config's units: an SI config's forces and momenta back in N and N s.
+  if (spec.units.si()) {
+    const double f = spec.units.force_unit_n;
+    for (auto* column : {&recorded.p, &recorded.tau, &recorded.z3, &recorded.tau_commanded,
+                         &recorded.disturbance}) {
+      for (sim::Vec3& v : *column) v *= f;
+    }
+  }
   const sim::Trajectory& tr = recorded;
   if (tr.t.size() >= 2) {
     std::array<std::vector<double>, 3> q;
@@ -124,10 +132,11 @@ nlohmann::json SummaryToJson(const EpisodeSummary& summary) {
     return a;
   };
   const sim::ThrusterParams& th = spec.thrusters;
+  const double f = spec.units.force_scale();
   j["thrusters"] = {
       {"limited", th.any()},
-      {"max_force", limits(th.max_force)},
-      {"max_rate", limits(th.max_rate)},
+      {"max_force", limits(th.max_force * f)},
+      {"max_rate", limits(th.max_rate * f)},
       {"time_constant_s", th.HasDynamics() ? nlohmann::json(th.time_constant_s > 0.0
                                                                  ? th.time_constant_s
                                                                  : sim::kDefaultActuatorTimeConstantS)
@@ -144,6 +153,7 @@ nlohmann::json SummaryToJson(const EpisodeSummary& summary) {
   for (const sim::DisturbancePhase& phase : spec.disturbance.phases) {
     j["phase_starts_s"].push_back(phase.start_time_s);
   }
+  j["units"] = UnitsJson(spec.units);
   j["controller"] = sim::ToString(spec.controller.kind);
   j["controller_note"] = ControllerLabel(spec.controller.kind);
   nlohmann::json gains;
@@ -174,6 +184,10 @@ std::string SummaryToText(const EpisodeSummary& summary) {
   std::snprintf(line, sizeof line, "cost        ISE %.6g   IAE %.6g   ITAE %.6g   effort %.6g\n",
                 r.ise, r.iae, r.itae, r.effort);
   out << line;
+  out << "units       "
+      << (summary.spec.units.si()
+              ? "SI: forces N, moments N m, effort N^2 s (and (N m)^2 s), gains SI\n"
+              : "the paper's scaled model: forces m g, moments m g L (docs/sea-states.md)\n");
   if (summary.spec.thrusters.any()) {
     const sim::Vec3& sat = r.saturated_time_s;
     const sim::Vec3& rl = r.rate_limited_time_s;
@@ -220,23 +234,39 @@ sim::Trajectory EverySample(const sim::Trajectory& in, size_t every) {
   return out;
 }
 
-nlohmann::json TrajectoryUnitsJson() {
+nlohmann::json UnitsJson(const sim::UnitSystem& units) {
+  if (units.si()) {
+    return {{"system", "SI"},         {"length", "m"},      {"angle", "rad"},
+            {"time", "s"},            {"force", "N"},       {"moment", "N*m"},
+            {"effort", "N^2*s"},      {"ise", "m^2*s"},     {"iae", "m*s"},
+            {"itae", "m*s^2"},        {"gains", "SI"},      {"force_unit_n", units.force_unit_n}};
+  }
+  return {{"system", "scaled"}, {"length", "m"},      {"angle", "rad"},      {"time", "s"},
+          {"force", "m*g"},     {"moment", "m*g*L"},  {"effort", "(m*g)^2*s"},
+          {"ise", "m^2*s"},     {"iae", "m*s"},       {"itae", "m*s^2"},     {"gains", "scaled"}};
+}
+
+nlohmann::json TrajectoryUnitsJson(const sim::UnitSystem& units) {
+  // The force and moment units: N and N m for SI, else the scaled model's m g and m g L.
+  const std::string force = units.si() ? "N" : "m*g";
+  const std::string moment = units.si() ? "N*m" : "m*g*L";
   nlohmann::json u = nlohmann::json::object();
   u["t"] = "s";
   u["q1"] = u["q2"] = "m";
   u["q3"] = "rad";
-  // p = M nu with the scaled M: the scaled force unit times seconds.
-  u["p1"] = u["p2"] = "m*g*s";
-  u["p3"] = "m*g*L*s";
+  // p = M nu: the force unit times seconds.
+  u["p1"] = u["p2"] = force + "*s";
+  u["p3"] = moment + "*s";
   for (const char* prefix : {"tau", "tau_cmd", "b"}) {
     const std::string p(prefix);
-    u[p + "1"] = u[p + "2"] = "m*g";
-    u[p + "3"] = "m*g*L";
+    u[p + "1"] = u[p + "2"] = force;
+    u[p + "3"] = moment;
   }
-  // z3 = -int T^T C e dt (Eq. 7 with Psi = e^T C e / 2, Eq. 13): the error's unit times seconds,
-  // times the unit of the potential's gain C.
-  u["z3_1"] = u["z3_2"] = "C*m*s";
-  u["z3_3"] = "C*rad*s";
+  // z3 = -int T^T C e dt (Eq. 7 with Psi = e^T C e / 2, Eq. 13): C e is a force, so for SI the
+  // force unit times seconds; the scaled model's C has no unit of its own, so its z3 is named by
+  // the error's unit times seconds times C.
+  u["z3_1"] = u["z3_2"] = units.si() ? force + "*s" : "C*m*s";
+  u["z3_3"] = units.si() ? moment + "*s" : "C*rad*s";
   return u;
 }
 

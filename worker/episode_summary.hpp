@@ -38,7 +38,8 @@ EpisodeSummary SimulateWithMetrics(const sim::EpisodeSpec& spec);
 /// (per axis; null limit = unlimited), plus the controller and gains used. axes.qN.step says
 /// whether the axis makes a step; footprint {from_s, mean/max_position_error_m, radius95_m,
 /// mean/max_heading_error_rad, samples} or null (a stepping axis never settled); setpoint and
-/// phase_starts_s (the disturbance's phases) of the episode's scenario.
+/// phase_starts_s (the disturbance's phases) of the episode's scenario; units (UnitsJson). Forces,
+/// limits and effort are in the config's units (SI: N, N m), as the trajectory.
 nlohmann::json SummaryToJson(const EpisodeSummary& summary);
 
 /// A readable multi-line summary for terminals.
@@ -53,8 +54,13 @@ Status WriteTrajectoryCsv(const std::string& path, const sim::Trajectory& trajec
 /// header keeps its plain names, which scripts read): t "s", q1/q2 "m", q3 "rad"; forces in the
 /// model's scaled units (docs/sea-states.md, "Units"): "m*g" for the surge and sway force,
 /// "m*g*L" for the yaw moment; p in those times s; z3 (Eq. 7) "C*m*s" / "C*rad*s", C the
-/// potential's gain (Eq. 13).
-nlohmann::json TrajectoryUnitsJson();
+/// potential's gain (Eq. 13). An SI config's: N and N*m, p and z3 in N*s and N*m*s.
+nlohmann::json TrajectoryUnitsJson(const sim::UnitSystem& units = {});
+
+/// The `units` object of SummaryToJson: the unit system ("SI" or "scaled") and the unit of
+/// lengths, angles, times, forces, moments, effort, ISE/IAE/ITAE (their x and y parts; the heading
+/// part has rad for m) and gains; force_unit_n for SI (the model's internal force unit).
+nlohmann::json UnitsJson(const sim::UnitSystem& units);
 
 /// Every `every`-th sample of `in` (the first included), every column; every >= 1.
 sim::Trajectory EverySample(const sim::Trajectory& in, size_t every);

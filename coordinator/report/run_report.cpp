@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <numbers>
 #include <optional>
 #include <set>
 #include <utility>
@@ -25,7 +26,9 @@ using nlohmann::json;
 
 constexpr std::array<const char*, 3> kAxisKeys = {"q1", "q2", "q3"};
 constexpr std::array<const char*, 3> kAxisNames = {"x", "y", "\u03c8"};
-constexpr std::array<const char*, 3> kAxisUnits = {"m", "m", "rad"};
+// Headings are shown in degrees, which a person reads (the files keep radians).
+constexpr std::array<const char*, 3> kAxisUnits = {"m", "m", "deg"};
+constexpr std::array<double, 3> kAxisScale = {1.0, 1.0, 180.0 / std::numbers::pi};
 constexpr std::array<const char*, 3> kForceNames = {"surge force", "sway force", "yaw moment"};
 
 struct Trajectory {
@@ -56,6 +59,20 @@ struct Context {
   std::string config_problem;  ///< why there is no config
   json charts = json::object();
   json missing = json::array();
+
+  /// An SI config (vessel.units): its files hold N and N m, shown in kN and kN m.
+  bool si() const { return spec && spec->units.si(); }
+  /// What a force column of the files is multiplied by to be shown: N -> kN for SI, else 1.
+  double ForceFactor() const { return si() ? 1e-3 : 1.0; }
+  /// A force of the spec (the model's units) as the report shows it.
+  double ShownModelForce(double v) const {
+    return si() ? v * spec->units.force_unit_n * ForceFactor() : v;
+  }
+  /// The unit of the report's force axes: kN, kN m for the yaw moment; the model's otherwise.
+  std::string ForceUnit(size_t axis) const {
+    if (!si()) return axis < 2 ? "m g" : "m g L";
+    return axis < 2 ? "kN" : "kN m";
+  }
 };
 
 std::string Format(const char* fmt, double v) {
@@ -180,6 +197,17 @@ void LoadConfig(Context& ctx) {
 void LoadTrajectory(Context& ctx, EpisodeView& e, const std::string& state) {
   std::string why;
   e.trajectory = ReadTrajectory(ctx.dir / e.trajectory_file, why);
+  if (e.trajectory) {
+    // Into the units the charts show: the heading in degrees, an SI run's forces in kN.
+    // (Series say the factor as y_factor.)
+    for (double& v : e.trajectory->q[2]) v *= kAxisScale[2];
+    const double force = ctx.ForceFactor();
+    for (size_t i = 0; i < 3; ++i) {
+      for (auto* column : {&e.trajectory->tau[i], &e.trajectory->tau_cmd[i], &e.trajectory->b[i]}) {
+        for (double& v : *column) v *= force;
+      }
+    }
+  }
   if (!e.trajectory) {
     if (state == "interrupted") why += " (the run was interrupted: resume it to finish)";
     if (state == "running") why += " (the run was interrupted or has not finished)";
@@ -255,7 +283,7 @@ size_t RowsUpTo(const std::vector<double>& t, double t_max) {
 std::string AddTimeSeries(SvgChart& chart, const std::vector<EpisodeView>& episodes,
                           const std::string& column, double t_view,
                           const std::vector<double>& (*pick)(const Trajectory&, size_t),
-                          size_t axis) {
+                          size_t axis, double y_factor) {
   double t_end = 0.0;
   // Last to first: the baseline (the dashed reference) is drawn over the tuned curve, not hidden
   // under it (issue 13, item 12).
@@ -273,6 +301,7 @@ std::string AddTimeSeries(SvgChart& chart, const std::vector<EpisodeView>& episo
     s.colour = e.colour;
     s.dashed = e.dashed;
     s.thinning = Thinning::kMinMax;
+    s.y_factor = y_factor;
     s.source = e.trajectory_file;
     s.columns = "t," + column;
     chart.AddSeries(std::move(s));
@@ -369,10 +398,11 @@ std::string PositionFigure(Context& ctx, const std::vector<EpisodeView>& episode
   o.x.min = 0.0;
   o.x.max = t_view;
   SvgChart chart(o);
-  const std::string note = AddTimeSeries(chart, episodes, key, t_view, PickQ, axis);
+  const std::string note =
+      AddTimeSeries(chart, episodes, key, t_view, PickQ, axis, kAxisScale[axis]);
   MarkPhases(ctx, episodes, chart);
   if (const auto setpoint = SetpointOf(ctx, episodes)) {
-    chart.AddReferenceLine({(*setpoint)[axis], "set-point"});
+    chart.AddReferenceLine({(*setpoint)[axis] * kAxisScale[axis], "set-point"});
   }
   return Figure(EscapeXml(caption) + note + MissingNote(episodes), Emit(ctx, chart, o.id));
 }
@@ -397,7 +427,7 @@ void DisturbanceChart(HtmlPage& page, Context& ctx, const std::vector<EpisodeVie
   o.id = "chart-disturbance";
   o.title = "The disturbance b(t) over time";
   o.x.label = "t [s]";
-  o.y.label = "b [model units]";
+  o.y.label = ctx.si() ? "b [kN, kN m]" : "b [model units]";
   o.width = 1180;
   o.height = 300;
   o.x.min = 0.0;
@@ -413,6 +443,7 @@ void DisturbanceChart(HtmlPage& page, Context& ctx, const std::vector<EpisodeVie
     s.thinning = Thinning::kMinMax;
     s.source = from->trajectory_file;
     s.columns = "t,b" + std::to_string(i + 1);
+    s.y_factor = ctx.ForceFactor();
     chart.AddSeries(std::move(s));
   }
   MarkPhases(ctx, episodes, chart);
@@ -474,7 +505,8 @@ void TimeHistoryCharts(HtmlPage& page, Context& ctx, const std::vector<EpisodeVi
 
   // Control forces.
   page.Raw(
-      "<h2>Control forces \u03c4 <span class=\"ref\">body frame, in the model's scaled units"
+      "<h2>Control forces \u03c4 <span class=\"ref\">body frame, " +
+      std::string(ctx.si() ? "in kN and kN m" : "in the model's scaled units") +
       "</span></h2>\n<div class=\"grid3\">\n");
   for (size_t i = 0; i < 3; ++i) {
     const std::string key = "tau" + std::to_string(i + 1);
@@ -488,17 +520,20 @@ void TimeHistoryCharts(HtmlPage& page, Context& ctx, const std::vector<EpisodeVi
     o.id = "chart-" + key;
     o.title = caption + " over time";
     o.x.label = "t [s]";
-    o.y.label = "\u03c4" + std::to_string(i + 1) + " [model units]";
+    o.y.label = "\u03c4" + std::to_string(i + 1) + " [" +
+                (ctx.si() ? ctx.ForceUnit(i) : std::string("model units")) + "]";
     o.width = 400;
     o.height = 300;
     const double t_view = CoverPhases(ctx, episodes, EpisodesViewEnd(episodes, PickTau, i));
     o.x.min = 0.0;
     o.x.max = t_view;
     SvgChart chart(o);
-    const std::string note = AddTimeSeries(chart, episodes, key, t_view, PickTau, i);
+    const std::string note =
+        AddTimeSeries(chart, episodes, key, t_view, PickTau, i, ctx.ForceFactor());
     // Thruster limits (issue 13, item 9): the limit, and what the controller asked for where it
     // differs from what the thrusters gave (the last episode's: the best or the compared one).
-    const double limit = ctx.spec ? ctx.spec->thrusters.max_force[static_cast<int>(i)] : 0.0;
+    const double limit =
+        ctx.spec ? ctx.ShownModelForce(ctx.spec->thrusters.max_force[static_cast<int>(i)]) : 0.0;
     if (limit > 0.0) {
       chart.AddReferenceLine({limit, "thruster limit"});
       chart.AddReferenceLine({-limit, ""});
@@ -515,6 +550,7 @@ void TimeHistoryCharts(HtmlPage& page, Context& ctx, const std::vector<EpisodeVi
         s.thinning = Thinning::kMinMax;
         s.source = e->trajectory_file;
         s.columns = "t,tau_cmd" + std::to_string(i + 1);
+        s.y_factor = ctx.ForceFactor();
         chart.AddSeries(std::move(s));
         break;
       }
@@ -524,7 +560,10 @@ void TimeHistoryCharts(HtmlPage& page, Context& ctx, const std::vector<EpisodeVi
   }
   page.Raw("</div>\n<p class=\"subtitle\">\u03c4 = (\u03c4<sub>1</sub>, \u03c4<sub>2</sub>, "
            "\u03c4<sub>3</sub>): the surge force, sway force and yaw moment the controller "
-           "commands, in the body frame and the units of the paper's scaled vessel model. Long "
+           "commands, in the body frame and " +
+           std::string(ctx.si() ? "kN (kN m for the moment)"
+                                : "the units of the paper's scaled vessel model") +
+           ". Long "
            "series are thinned to the lowest and highest value of each pixel column, so no peak "
            "is lost; the effort \u222b\u03c4<sup>T</sup>\u03c4 dt is in the step-metrics table."
            "</p>\n");
@@ -539,13 +578,19 @@ struct MetricRow {
   std::string pointer;  ///< inside an episode's metrics object
   const char* format;
   bool lower_is_better;
+  double scale = 1.0;  ///< shown = stored x scale (radians shown in degrees)
 };
 
-std::string Cell(const json& data, const std::string& pointer, const char* format) {
-  const auto v = NumberAt(data, json::json_pointer(pointer));
+std::string Cell(const json& data, const std::string& pointer, const char* format,
+                 double scale = 1.0) {
+  auto v = NumberAt(data, json::json_pointer(pointer));
+  if (v) *v *= scale;
   const std::string text = v ? (std::string(format) == "sig" ? Sig(*v) : Format(format, *v))
                              : std::string("n/a");
-  return "<td class=\"num\" data-key=\"" + EscapeXml(pointer) + "\">" + text + "</td>";
+  // data-factor: the cell shows the data's value times it (radians in degrees).
+  const std::string factor = scale == 1.0 ? "" : " data-factor=\"" + Format("%.17g", scale) + "\"";
+  return "<td class=\"num\" data-key=\"" + EscapeXml(pointer) + "\"" + factor + ">" + text +
+         "</td>";
 }
 
 void StepMetricsTable(HtmlPage& page, const json& data, const std::vector<EpisodeView>& episodes,
@@ -569,7 +614,7 @@ void StepMetricsTable(HtmlPage& page, const json& data, const std::vector<Episod
   auto row = [&](const std::string& group, const MetricRow& m) {
     page.Raw("<tr><th>" + group + "</th><td>" + EscapeXml(m.label) + "</td>");
     for (const EpisodeView& e : episodes) {
-      page.Raw(Cell(data, "/episodes/" + e.key + m.pointer, m.format));
+      page.Raw(Cell(data, "/episodes/" + e.key + m.pointer, m.format, m.scale));
     }
     if (compare) {
       const std::string from = "/episodes/" + episodes[0].key + m.pointer;
@@ -599,7 +644,7 @@ void StepMetricsTable(HtmlPage& page, const json& data, const std::vector<Episod
     row("", {"overshoot [%]", p + "/overshoot_pct", "%.2f", true});
     row("", {"undershoot [%]", p + "/undershoot_pct", "%.2f", true});
     row("", {"final value [" + std::string(kAxisUnits[i]) + "]", p + "/final_value", "%.3g",
-             false});
+             false, kAxisScale[i]});
   }
   // The DP footprint once settled (issue 13, item 8): what station keeping is judged by.
   row("footprint <span class=\"ref\">after settling</span>",
@@ -607,8 +652,10 @@ void StepMetricsTable(HtmlPage& page, const json& data, const std::vector<Episod
   row("", {"mean position error [m]", "/footprint/mean_position_error_m", "%.3g", true});
   row("", {"max position error [m]", "/footprint/max_position_error_m", "%.3g", true});
   row("", {"95 % radius [m]", "/footprint/radius95_m", "%.3g", true});
-  row("", {"mean heading error [rad]", "/footprint/mean_heading_error_rad", "%.3g", true});
-  row("", {"max heading error [rad]", "/footprint/max_heading_error_rad", "%.3g", true});
+  row("", {"mean heading error [deg]", "/footprint/mean_heading_error_rad", "%.3g", true,
+           kAxisScale[2]});
+  row("", {"max heading error [deg]", "/footprint/max_heading_error_rad", "%.3g", true,
+           kAxisScale[2]});
   row("cost", {"ISE \u222be\u1d40e dt", "/ise", "sig", true});
   row("", {"IAE", "/iae", "sig", true});
   row("", {"ITAE", "/itae", "sig", true});
@@ -928,11 +975,15 @@ std::string RunReport(Context& ctx, const json& best, const std::string& best_pr
       o.title = "Pareto front: " + fx + " against " + fy;
       o.width = 1160;
       o.height = 380;
-      auto label = [](const std::string& objective) -> std::string {
+      const bool si = ctx.si();
+      auto label = [si](const std::string& objective) -> std::string {
         if (objective == "ise") return "ISE \u222be\u1d40e dt [m\u00b2 s]";
         if (objective == "iae") return "IAE \u222b\u03a3|e\u1d62| dt [m s]";
         if (objective == "itae") return "ITAE \u222bt\u03a3|e\u1d62| dt [m s\u00b2]";
-        if (objective == "effort") return "effort \u222b\u03c4\u1d40\u03c4 dt [model units]";
+        if (objective == "effort") {
+          return std::string("effort \u222b\u03c4\u1d40\u03c4 dt [") +
+                 (si ? "N\u00b2 s" : "model units") + "]";
+        }
         return objective;
       };
       o.x.label = label(fx);

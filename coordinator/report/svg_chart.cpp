@@ -618,6 +618,7 @@ nlohmann::json SvgChart::DataJson() const {
     j["series"].push_back({{"name", s.name},
                            {"source", s.source},
                            {"columns", s.columns},
+                           {"y_factor", s.y_factor},
                            {"x", s.x},
                            {"y", s.y}});
   }

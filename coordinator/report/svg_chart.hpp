@@ -63,6 +63,9 @@ struct Series {
   Thinning thinning = Thinning::kNone;
   std::string source;   ///< data file, e.g. "trajectory_best.csv"
   std::string columns;  ///< x and y column names in that file, e.g. "t,q1"
+  /// y = the file's column times this (a unit shown otherwise than stored: radians in degrees,
+  /// N in kN); the embedded data says it as "y_factor".
+  double y_factor = 1.0;
 };
 
 enum class MarkerShape { kCircle, kCross };

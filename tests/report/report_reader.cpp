@@ -164,7 +164,9 @@ void ExpectChartsMatchFiles(const ParsedReport& report, const std::string& dir) 
         ASSERT_NEAR(got[i].first, expected[i].first, 0.0051) << "vertex " << i;
         ASSERT_NEAR(got[i].second, expected[i].second, 0.0051) << "vertex " << i;
       }
-      // 2. The embedded points are rows of the CSV file, in order, starting with its first row.
+      // 2. The embedded points are rows of the CSV file, in order, starting with its first row
+      //    (y times the series' y_factor: a unit shown otherwise than stored, e.g. degrees).
+      const double factor = series.value("y_factor", 1.0);
       const std::string source = series.at("source");
       const std::vector<std::string> columns = Split(series.at("columns"), ',');
       ASSERT_EQ(columns.size(), 2u);
@@ -175,11 +177,11 @@ void ExpectChartsMatchFiles(const ParsedReport& report, const std::string& dir) 
       ASSERT_GE(cy, 0) << source << " has no " << columns[1];
       ASSERT_FALSE(csv.rows.empty());
       EXPECT_EQ(x.front(), csv.rows.front()[static_cast<size_t>(cx)]);
-      EXPECT_EQ(y.front(), csv.rows.front()[static_cast<size_t>(cy)]);
+      EXPECT_EQ(y.front(), csv.rows.front()[static_cast<size_t>(cy)] * factor);
       size_t row = 0;
       for (size_t i = 0; i < x.size(); ++i) {
         while (row < csv.rows.size() && !(csv.rows[row][static_cast<size_t>(cx)] == x[i] &&
-                                           csv.rows[row][static_cast<size_t>(cy)] == y[i])) {
+                                           csv.rows[row][static_cast<size_t>(cy)] * factor == y[i])) {
           ++row;
         }
         ASSERT_LT(row, csv.rows.size())
@@ -192,7 +194,7 @@ void ExpectChartsMatchFiles(const ParsedReport& report, const std::string& dir) 
         double lo = INFINITY, hi = -INFINITY;
         for (const auto& r : csv.rows) {
           if (r[static_cast<size_t>(cx)] > x.back()) break;
-          const double v = r[static_cast<size_t>(cy)];
+          const double v = r[static_cast<size_t>(cy)] * factor;
           if (!std::isfinite(v)) continue;
           lo = std::min(lo, v);
           hi = std::max(hi, v);
@@ -220,7 +222,10 @@ void ExpectTablesMatchData(const ParsedReport& report) {
         ASSERT_TRUE(report.data.contains(p));
         const json& v = report.data.at(p);
         if (v.is_number()) {
-          EXPECT_NEAR(std::strtod(text.c_str(), nullptr), v.get<double>(),
+          // data-factor: shown in another unit than stored (radians in degrees).
+          const std::string factor = td->Attr("data-factor");
+          EXPECT_NEAR(std::strtod(text.c_str(), nullptr),
+                      v.get<double>() * (factor.empty() ? 1.0 : std::stod(factor)),
                       PrintedResolution(text));
         } else if (v.is_string()) {
           // Strings may be shown with a display name ("modified (dynamic IDA-PBC)").

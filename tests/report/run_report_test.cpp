@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <regex>
 
 #include <gmock/gmock.h>
@@ -267,6 +268,43 @@ TEST(SimulateReportTest, OneEpisode) {
   std::set<std::string> series;
   for (const XmlNode* p : q1->FindAll("polyline")) series.insert(p->Attr("data-series"));
   EXPECT_EQ(series.size(), 1u);
+  fs::remove_all(dir);
+}
+
+// vessel.units = SI (issue 16): the files hold N and N m, the charts show kN and kN m and say so,
+// and every report shows headings in degrees; what is drawn is still the files' values (times
+// the factor each series states).
+TEST(SimulateReportTest, AnSiVesselIsShownInKilonewtonsAndHeadingsInDegrees) {
+  const std::string dir = FreshDir("report-si");
+  fs::create_directories(dir);
+  const std::string config = dir + "/si.textproto";
+  {
+    std::ofstream out(config);
+    out << ReadText(DPTUNE_SOURCE_DIR "/configs/vessels/supply-vessel-si.textproto")
+        << "\nthrusters { max_force: [2e7, 2e7, 1e9] }\n"
+           "disturbance { phase { sea_state { code: 4 wave_direction_deg: 90 } } }\n";
+  }
+  const CliResult r = RunDptune("simulate -o " + dir + "/out -c " + config);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json metrics = ReadJsonFile(dir + "/out/metrics.json");
+  EXPECT_EQ(metrics["units"]["system"], "SI");
+  EXPECT_EQ(metrics["trajectory_units"]["tau1"], "N");
+  EXPECT_EQ(metrics["thrusters"]["max_force"][0].get<double>(), 2e7);
+  const ParsedReport rep = ReadReport(dir + "/out/report.html");
+  ASSERT_TRUE(rep.xml.root) << rep.xml.error;
+  ExpectChartsMatchFiles(rep, dir + "/out");
+  ExpectTablesMatchData(rep);
+  const json& charts = rep.data.at("charts");
+  EXPECT_EQ(charts.at("chart-tau1")["y_label"], "\u03c41 [kN]");
+  EXPECT_EQ(charts.at("chart-tau3")["y_label"], "\u03c43 [kN m]");
+  EXPECT_EQ(charts.at("chart-tau1")["series"][0]["y_factor"].get<double>(), 1e-3);
+  EXPECT_EQ(charts.at("chart-disturbance")["y_label"], "b [kN, kN m]");
+  EXPECT_EQ(charts.at("chart-q3")["y_label"], "\u03c8 [deg]");
+  EXPECT_NEAR(charts.at("chart-q3")["series"][0]["y"][0].get<double>(), 4.0 * 180.0 / std::numbers::pi, 1e-9);
+  const std::string html = ReadText(dir + "/out/report.html");
+  EXPECT_THAT(html, HasSubstr("in kN and kN m"));
+  EXPECT_THAT(html, HasSubstr("thruster limit"));
+  EXPECT_THAT(html, HasSubstr("max heading error [deg]"));
   fs::remove_all(dir);
 }
 

@@ -14,14 +14,16 @@ const char* ToString(ControllerKind kind) {
   return "?";
 }
 
-ControllerTerms::ControllerTerms(const VesselModel& vessel, const ControllerParams& params)
+ControllerTerms::ControllerTerms(const VesselModel& vessel, const ControllerParams& params,
+                                 double force_unit)
     : mass(vessel.mass),
       mass_inv(vessel.mass.inverse()),
       damping(vessel.damping),
-      kq(params.kind == ControllerKind::kModified ? params.gains.kq : Vec3::Zero()),
-      kp(params.gains.kp),
-      ki(params.gains.ki),
-      c(params.gains.c),
+      kq(params.kind == ControllerKind::kModified ? Vec3(params.gains.kq * force_unit)
+                                                  : Vec3::Zero()),
+      kp(params.gains.kp / force_unit),
+      ki(params.gains.ki * force_unit),
+      c(params.gains.c / force_unit),
       b_hat(params.disturbance_estimate) {}
 
 Vec3 ControlLawEq10(const ControllerTerms& k, const Rotation& rot, const Vec3& e, const Vec3& p,

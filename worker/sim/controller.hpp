@@ -33,7 +33,12 @@ struct ControllerParams {
 
 /// Everything the control law needs, precomputed once per episode.
 struct ControllerTerms {
-  ControllerTerms(const VesselModel& vessel, const ControllerParams& params);
+  /// force_unit: the model's force unit in the gains' units (UnitSystem::force_scale: F for an SI
+  /// config, whose gains are SI; 1 otherwise). K_p and C carry a force (K_p nu and C e are
+  /// forces), K_I and K_q its inverse (z2 = p - M K_I z3 + M T^T K_q C e is a momentum), so the
+  /// model's are K_p / F, C / F, K_I F and K_q F.
+  ControllerTerms(const VesselModel& vessel, const ControllerParams& params,
+                  double force_unit = 1.0);
 
   Mat3 mass;
   Mat3 mass_inv;

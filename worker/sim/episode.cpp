@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "worker/sim/episode_loop.hpp"
+#include "worker/sim/sea_state.hpp"
 
 namespace dptune::sim {
 
@@ -17,6 +18,14 @@ const char* ToString(IntegratorKind kind) {
       return "rk4";
   }
   return "?";
+}
+
+double SiForceUnit(double surge_mass_kg) {
+  // Precondition: a positive, finite mass (M is positive definite). ilogb/ldexp keep it exact.
+  const double weight = surge_mass_kg * kGravity;
+  int exponent = std::ilogb(weight);
+  if (weight / std::ldexp(1.0, exponent) > std::numbers::sqrt2) ++exponent;
+  return std::ldexp(1.0, exponent);
 }
 
 const char* ToString(EpisodeStatus status) {
@@ -49,7 +58,7 @@ Vec3 LimitOrInfinity(const Vec3& limit) {
 }  // namespace
 
 ClosedLoop::ClosedLoop(const EpisodeSpec& spec)
-    : terms_(spec.vessel, spec.controller),
+    : terms_(spec.vessel, spec.controller, spec.units.force_scale()),
       setpoint_(spec.scenario.setpoint),
       wrap_heading_(spec.cost.wrap_heading),
       weights_(spec.cost.weights),

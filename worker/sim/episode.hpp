@@ -62,6 +62,26 @@ struct CostParams {
   Vec3 weights = Vec3::Ones();
 };
 
+/// How a spec's numbers relate to SI (vessel.units; docs/sea-states.md, "Units"). An episode
+/// runs in the model's units either way. An SI config's forces are divided on the way in by one
+/// force unit F (its moments by F x 1 m), so that its states are of order one like the paper's and
+/// the integrator's absolute tolerance and divergence bound keep their meaning; outputs multiply
+/// by F again. The gains stay in the config's units everywhere (ControllerTerms converts them).
+struct UnitSystem {
+  /// F [N] of an SI config: a power of two, so both conversions are exact. 0 = the paper's scaled
+  /// units (forces / (m g), moments / (m g L)), which inputs and outputs keep as they are.
+  double force_unit_n = 0.0;
+
+  bool si() const { return force_unit_n > 0.0; }
+  /// Model force -> the config's unit: F for SI (N, N m), 1 in scaled units.
+  double force_scale() const { return si() ? force_unit_n : 1.0; }
+};
+
+/// The SI force unit of a vessel whose SI mass matrix has surge inertia `surge_mass_kg`: the power
+/// of two nearest its weight (m_11 g), so that the model's M_11 is about 1/g as in every SI
+/// config, whatever the vessel's size.
+double SiForceUnit(double surge_mass_kg);
+
 struct EpisodeSpec {
   VesselModel vessel;
   ControllerParams controller;
@@ -70,6 +90,7 @@ struct EpisodeSpec {
   IntegratorParams integrator;
   CostParams cost;
   ThrusterParams thrusters;
+  UnitSystem units;
 };
 
 enum class EpisodeStatus {
@@ -133,7 +154,7 @@ struct EpisodeResult {
   double ise = 0.0;    ///< int (e_x^2 + e_y^2 + e_psi^2) dt, paper Eq. (22)
   double iae = 0.0;    ///< int (|e_x| + |e_y| + |e_psi|) dt
   double itae = 0.0;   ///< int t (|e_x| + |e_y| + |e_psi|) dt
-  double effort = 0.0; ///< int tau^T tau dt (the applied tau)
+  double effort = 0.0; ///< int tau^T tau dt (the applied tau; in the config's units: N^2 s for SI)
   /// Per axis, the time the command exceeded the force limit [s] (0 without limits).
   Vec3 saturated_time_s = Vec3::Zero();
   /// Per axis, the time the actuator ran at its rate limit [s] (0 without a rate limit).

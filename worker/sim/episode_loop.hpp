@@ -165,8 +165,13 @@ EpisodeResult Integrate(const EpisodeSpec& spec, const EpisodeOptions& options, 
   double t = 0.0;
   static_assert(kIae == kIse + 1 && kItae == kIse + 2 && kEffort == kIse + 3);
   const int bound_state = kIse + static_cast<int>(options.bound_on);
+  // The effort state integrates the model's forces; results and bounds are in the config's units
+  // (N^2 s for SI: F^2 times it; exactly 1 in scaled units).
+  const double effort_scale = spec.units.force_scale() * spec.units.force_scale();
+  double bound = options.cost_bound;
+  if (options.bound_on == CostIntegral::kControlEffort) bound /= effort_scale;
   // The margin (docs/pruning.md): a running integral may dip by rounding, ~1e-14 of its value.
-  const double bound = options.cost_bound * (1.0 + kPruneMargin);
+  bound *= 1.0 + kPruneMargin;
   double running = x[bound_state];
   // Integrate phase by phase so that no step straddles a step change of b(t).
   const size_t segments = std::max<size_t>(1, phases.size());
@@ -209,7 +214,7 @@ EpisodeResult Integrate(const EpisodeSpec& spec, const EpisodeOptions& options, 
   result.ise = x[kIse];
   result.iae = x[kIae];
   result.itae = x[kItae];
-  result.effort = x[kEffort];
+  result.effort = x[kEffort] * effort_scale;
   if constexpr (N >= kSaturatedStateSize) result.saturated_time_s = x.template segment<3>(kSaturatedTime);
   if constexpr (N == kActuatorStateSize) {
     result.rate_limited_time_s = x.template segment<3>(kRateLimitedTime);

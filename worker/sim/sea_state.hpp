@@ -119,8 +119,14 @@ struct EnvironmentScaling {
   double drift_beam_m = 18.3;
   Vec3 drift_coefficients{0.3, 0.5, 0.02};
 
-  double force_unit() const { return mass_kg * kGravity; }
-  double moment_unit() const { return mass_kg * kGravity * length_m; }
+  /// An SI config's force unit F [N] (UnitSystem): loads are divided by F and moments by F x 1 m.
+  /// 0: the scaled units of the paper's model, m g and m g L.
+  double si_force_unit_n = 0.0;
+
+  double force_unit() const { return si_force_unit_n > 0.0 ? si_force_unit_n : mass_kg * kGravity; }
+  double moment_unit() const {
+    return si_force_unit_n > 0.0 ? si_force_unit_n : mass_kg * kGravity * length_m;
+  }
 };
 
 /// The constant parts in the model's units, earth frame, for a vessel holding heading_rad.
