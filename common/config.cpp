@@ -359,6 +359,61 @@ Status ConvertDisturbance(const pb::Disturbance& in, double heading_rad,
   return Status::Ok();
 }
 
+// config.constraint into one sim::Constraint per axis it applies to. After the thrusters: the
+// thruster kinds need the axis's force limit.
+Status ConvertConstraints(const pb::RunConfig& config, const Checker& check,
+                          sim::EpisodeSpec& spec) {
+  for (int i = 0; i < config.constraint_size(); ++i) {
+    const pb::Constraint& c = config.constraint(i);
+    const std::string field = "constraint[" + std::to_string(i) + "]";
+    sim::Constraint out;
+    switch (c.kind()) {
+      case pb::THRUSTER_USAGE: out.kind = sim::ConstraintKind::kThrusterUsage; break;
+      case pb::SATURATED_TIME: out.kind = sim::ConstraintKind::kTimeSaturated; break;
+      case pb::SETTLING_TIME: out.kind = sim::ConstraintKind::kSettlingTime; break;
+      case pb::FOOTPRINT: out.kind = sim::ConstraintKind::kFootprint; break;
+      default:
+        return check.Fail(field + ".kind",
+                          "must be given: THRUSTER_USAGE, SATURATED_TIME, SETTLING_TIME or FOOTPRINT");
+    }
+    if (!std::isfinite(c.max()) || !(c.max() > 0.0)) {
+      return check.Fail(field + ".max", Num(c.max()), "must be finite and > 0");
+    }
+    out.max = c.max();
+    const bool thrusters = out.kind == sim::ConstraintKind::kThrusterUsage ||
+                           out.kind == sim::ConstraintKind::kTimeSaturated;
+    if (out.kind == sim::ConstraintKind::kFootprint) {
+      if (c.axis() != pb::AXIS_UNSPECIFIED) {
+        return check.Fail(field + ".axis", "FOOTPRINT is of the position, not of an axis: leave it out");
+      }
+      spec.constraints.push_back(out);
+      continue;
+    }
+    const int first = c.axis() == pb::AXIS_UNSPECIFIED ? 0 : static_cast<int>(c.axis()) - 1;
+    const int last = c.axis() == pb::AXIS_UNSPECIFIED ? 2 : first;
+    int added = 0;
+    for (int axis = first; axis <= last; ++axis) {
+      const bool limited = spec.thrusters.max_force[axis] > 0.0;
+      if (thrusters && !limited) {
+        if (c.axis() != pb::AXIS_UNSPECIFIED) {
+          return check.Fail(field + ".axis", pb::Axis_Name(c.axis()),
+                            "has no thrusters.max_force: its thruster usage has no limit to "
+                            "measure against");
+        }
+        continue;
+      }
+      out.axis = axis;
+      spec.constraints.push_back(out);
+      ++added;
+    }
+    if (added == 0) {
+      return check.Fail(field + ".kind", pb::ConstraintKind_Name(c.kind()),
+                        "needs thrusters.max_force on some axis");
+    }
+  }
+  return Status::Ok();
+}
+
 Status ConvertIntegrator(const pb::Integrator& in, double t_final, const Checker& check,
                          sim::IntegratorParams& out) {
   if (in.kind() == pb::RK4) out.kind = sim::IntegratorKind::kRk4;
@@ -640,6 +695,7 @@ Expected<sim::EpisodeSpec> ToEpisodeSpec(const pb::RunConfig& config, const std:
   DPTUNE_RETURN_IF_ERROR(ConvertThrusters(config.thrusters(), check, spec.thrusters));
   spec.thrusters.max_force /= force_unit;
   spec.thrusters.max_rate /= force_unit;
+  DPTUNE_RETURN_IF_ERROR(ConvertConstraints(config, check, spec));
   // Sinusoidal disturbances (sea states) as tables, once per spec: every episode of the spec,
   // on every thread and worker, then looks b(t) up instead of summing its sines
   // (worker/sim/disturbance.hpp; docs/sea-states.md, "Cost").

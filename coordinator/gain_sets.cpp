@@ -151,6 +151,12 @@ nlohmann::json ScoreToJson(const RunSetup& setup, const ScoredCandidate& scored)
     }
     j["cases"] = cases;
   }
+  if (setup.constrained()) {
+    // Deb's rules (docs/optimizer.md, "Constraints"): known only for an episode run to its end.
+    const bool measured = scored.status == sim::EpisodeStatus::kOk;
+    j["violation"] = measured ? nlohmann::json(scored.violation) : nlohmann::json();
+    j["feasible"] = measured ? nlohmann::json(scored.violation == 0.0) : nlohmann::json();
+  }
   return j;
 }
 

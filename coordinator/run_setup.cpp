@@ -174,6 +174,13 @@ Expected<RunSetup> MakeRunSetup(pb::RunConfig config, const std::string& source,
                            ": islands are for single-objective runs (cost.objectives lists " +
                            std::to_string(setup.objectives.size()) + ")");
   }
+  if (setup.multi_objective() && config.constraint_size() > 0) {
+    // Deb's rules rank candidates on one objective; MOPSO's archive would need constrained
+    // domination, which is not built.
+    return InvalidArgument(source + ": constraint: constraints are for single-objective runs "
+                           "(cost.objectives lists " + std::to_string(setup.objectives.size()) +
+                           "); for a Pareto front, make the demand an objective or a thruster limit");
+  }
   if (setup.multi_objective()) {
     setup.mopso = ToMopsoOptions(config.optimizer());
     if (Status s = setup.mopso.Validate(setup.bounds, static_cast<int>(setup.objectives.size()));

@@ -36,6 +36,9 @@ struct RunSetup {
   bool prune = true;
 
   bool multi_objective() const { return objectives.size() >= 2; }
+  /// config `constraint` entries (the same in every scenario's episode): candidates are ranked
+  /// by Deb's rules (SwarmCost, coordinator/scoring.hpp).
+  bool constrained() const { return !episode.constraints.empty(); }
   /// The scenarios' episodes, in order (what an evaluator runs jobs of).
   std::vector<sim::EpisodeSpec> ScenarioEpisodes() const {
     std::vector<sim::EpisodeSpec> out;

@@ -1,8 +1,10 @@
 #include "coordinator/scoring.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "common/check.hpp"
 
@@ -94,6 +96,9 @@ Expected<std::vector<ScoredCandidate>> ScoreCandidates(
         out.status = first[s].status;
       }
     }
+    if (out.status == sim::EpisodeStatus::kOk) {
+      for (size_t s = 0; s < scenarios; ++s) out.violation += first[s].violation;
+    }
     const std::span<const CandidateEvaluation> evaluations(first, scenarios);
     for (size_t k = 0; k < setup.objectives.size(); ++k) {
       out.objectives.push_back(ScoreOverScenarios(setup.objectives[k], setup.aggregation,
@@ -102,6 +107,20 @@ Expected<std::vector<ScoredCandidate>> ScoreCandidates(
     }
   }
   return scored;
+}
+
+double SwarmCost(const ScoredCandidate& c) {
+  if (c.status != sim::EpisodeStatus::kOk) return std::numeric_limits<double>::infinity();
+  if (c.violation > 0.0) return kInfeasibleCost * (1.0 + c.violation);
+  return std::min(c.objectives[0], kInfeasibleCost);
+}
+
+bool IsInfeasibleCost(double swarm_cost) {
+  return std::isfinite(swarm_cost) && swarm_cost >= kInfeasibleCost;
+}
+
+double ViolationOfCost(double swarm_cost) {
+  return IsInfeasibleCost(swarm_cost) ? swarm_cost / kInfeasibleCost - 1.0 : 0.0;
 }
 
 double ScoreOverScenarios(Objective objective, Aggregation aggregation,
@@ -164,6 +183,7 @@ std::string EvaluationsHeader(const RunSetup& setup) {
   if (setup.multi_objective()) {
     for (Objective o : setup.objectives) header += "," + std::string(ToString(o));
   }
+  if (setup.constrained()) header += ",violation";
   return header;
 }
 
@@ -193,6 +213,10 @@ void AppendEvaluationRow(std::string& row, const RunSetup& setup, int iteration,
       row += ',';
       AppendExactNumber(row, v);
     }
+  }
+  if (setup.constrained()) {
+    row += ',';
+    AppendExactNumber(row, scored.violation);
   }
   row += '\n';
 }

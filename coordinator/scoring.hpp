@@ -26,7 +26,23 @@ struct ScoredCandidate {
   int64_t rhs_evaluations = 0;       ///< of its jobs that were simulated (not cache hits)
   int episodes_pruned = 0;           ///< its jobs simulated that stopped at their bound
   std::string worker;                ///< who ran the first scenario
+  /// Constraint violation summed over the scenarios (0 = feasible; sim/constraints.hpp).
+  double violation = 0.0;
 };
+
+/// Deb's feasibility rules as the one number a single-objective swarm is told (it compares costs
+/// with < only: personal, neighbourhood and global bests, islands, the stall rule): a feasible
+/// candidate's objective as it is; an infeasible one's kInfeasibleCost * (1 + violation), above
+/// every value an episode's integral reaches (its states are bounded by the divergence bound), so
+/// a feasible candidate beats every infeasible one and two infeasible ones compare by violation
+/// (violations closer than 1e-16 of 1 + v tie). A pruned candidate is +inf (it cannot beat its
+/// particle's personal best: told +inf it changes nothing, docs/pruning.md); a failed one too.
+/// Pruning stays exact: an infeasible personal best gives a bound no episode reaches.
+inline constexpr double kInfeasibleCost = 1e100;
+double SwarmCost(const ScoredCandidate& candidate);
+/// Whether a swarm cost is an infeasible candidate's, and its violation.
+bool IsInfeasibleCost(double swarm_cost);
+double ViolationOfCost(double swarm_cost);
 
 /// Evaluates candidates x scenarios through `evaluator` and aggregates. bounds (empty, or one per
 /// candidate): candidate i's scenarios may stop once objectives[0] is sure to reach bounds[i]

@@ -40,6 +40,10 @@ using Clock = std::chrono::steady_clock;
 
 std::string Exact(double v) { return ExactNumber(v); }
 
+// A swarm cost as outputs show a cost: an infeasible candidate's (kInfeasibleCost and above) as
+// +inf, "no feasible candidate" (its violation is shown apart).
+double FeasibleCost(double swarm_cost) { return IsInfeasibleCost(swarm_cost) ? kInfinity : swarm_cost; }
+
 nlohmann::json GainsJson(const std::vector<std::string>& names, const std::vector<double>& values) {
   nlohmann::json j = nlohmann::json::object();
   for (size_t i = 0; i < names.size() && i < values.size(); ++i) j[names[i]] = values[i];
@@ -308,6 +312,9 @@ void RefillCache(const std::string& path, const RunSetup& setup, CachingEvaluato
   const size_t scenarios = setup.scenarios.size();
   const bool all_objectives = setup.multi_objective() && scenarios == 1;
   if (setup.objectives != std::vector<Objective>{Objective::kIse} && !all_objectives) return;
+  // A row keeps the candidate's total violation, not each case's: a constrained run simulates
+  // again after a resume (the same results, fewer cache hits).
+  if (setup.constrained()) return;
   const size_t objective_fields = setup.multi_objective() ? setup.objectives.size() : 0;
   const size_t expected_fields =
       dimension + 6 + (scenarios > 1 ? scenarios : 0) + objective_fields;
@@ -404,6 +411,7 @@ nlohmann::json BestJson(const TuningResult& r, const RunSetup& setup, bool finis
         {{"iteration", c.iteration}, {"field", c.field}, {"from", c.from}, {"to", c.to}});
   }
   if (!r.stop_detail.empty()) j["stop_detail"] = r.stop_detail;
+  if (setup.constrained()) j["constraints"] = r.constraints;
   j["seed"] = r.seed;
   j["elapsed_s"] = r.elapsed_s;
   j["evaluator"] = r.evaluator;
@@ -430,6 +438,24 @@ FinalScores ScoreBaselineAndBest(const RunSetup& setup, const TuningResult& r) {
   }
   scores.best = ScoreGainSet(scoring);
   return scores;
+}
+
+// best.json "constraints" of a gain set (the best): feasible, the total violation and, per case,
+// each constraint's measure as the search measured it (EpisodeSummary::constraints).
+nlohmann::json ConstraintsJson(const GainSetScore& score) {
+  nlohmann::json cases = nlohmann::json::array();
+  double total = 0.0;
+  bool measured = true;
+  for (const CaseScore& c : score.cases) {
+    const std::vector<sim::Constraint>& constraints = c.summary.spec.constraints;
+    measured = measured && c.summary.constraints.size() == constraints.size();
+    total += sim::TotalViolation(c.summary.constraints);
+    cases.push_back(
+        {{"name", c.name}, {"measures", ConstraintsToJson(constraints, c.summary.constraints)}});
+  }
+  return {{"feasible", measured && total == 0.0},
+          {"violation", measured ? nlohmann::json(total) : nlohmann::json()},
+          {"cases", std::move(cases)}};
 }
 
 // The simulation rate of IterationReport::simulated_per_s: measured from the end of the
@@ -464,6 +490,7 @@ void SetCounters(IterationReport& report, const RunSetup& setup, int64_t evaluat
 // The final scores, and the best's cost per case into the result (best.json "cases").
 FinalScores FinalizeScores(const RunSetup& setup, TuningResult& result) {
   FinalScores scores = ScoreBaselineAndBest(setup, result);
+  if (setup.constrained()) result.constraints = ConstraintsJson(scores.best);
   result.best_cases.clear();
   for (const CaseScore& c : scores.best.cases) {
     result.best_cases.emplace_back(c.name, c.objectives.front());
@@ -1026,13 +1053,20 @@ Expected<TuningResult> RunTuning(const RunSetup& setup, Evaluator& inner,
     auto scored = ScoreCandidates(setup, evaluator, candidates, bounds);
     if (!scored.ok()) return scored.status();
     std::vector<double> costs(candidates.size());
+    double feasible_sum = 0.0;  // the candidates that ran to the end and are feasible
+    int feasible = 0;
     const int iteration = swarm->iteration() + 1;  // 1-based: the generation being told
     std::string rows;
     for (size_t i = 0; i < candidates.size(); ++i) {
       const ScoredCandidate& c = (*scored)[i];
       // A pruned candidate's cost is a lower bound >= its personal best: told as +inf, it changes
-      // the swarm exactly as its full cost would (nothing), and stays out of the mean.
-      costs[i] = c.status == sim::EpisodeStatus::kPruned ? kInfinity : c.objectives[0];
+      // the swarm exactly as its full cost would (nothing), and stays out of the mean. With
+      // constraints, an infeasible one is ranked by Deb's rules (SwarmCost).
+      costs[i] = SwarmCost(c);
+      if (c.status == sim::EpisodeStatus::kOk && c.violation == 0.0) {
+        feasible_sum += c.objectives[0];
+        ++feasible;
+      }
       result.rhs_evaluations += c.rhs_evaluations;
       result.episodes_pruned += c.episodes_pruned;
       if (c.status == sim::EpisodeStatus::kPruned && setup.cache && setup.scenarios.size() > 1) {
@@ -1049,12 +1083,19 @@ Expected<TuningResult> RunTuning(const RunSetup& setup, Evaluator& inner,
     evaluations_this_session += static_cast<int64_t>(candidates.size());
     const pso::IterationRecord& record = swarm->history().back();
     const double now = elapsed();
-    std::string history_row = std::to_string(iteration) + "," + Exact(record.best_cost) + "," +
-                              Exact(record.mean_cost) + "," + std::to_string(evaluations) + "," +
+    // With constraints: costs of feasible candidates only (an infeasible best is "inf": none is
+    // feasible yet), the mean over the feasible ones that ran to the end (NaN: none did).
+    const double mean_cost =
+        !setup.constrained() ? record.mean_cost
+        : feasible > 0       ? feasible_sum / feasible
+                             : std::numeric_limits<double>::quiet_NaN();
+    std::string history_row = std::to_string(iteration) + "," +
+                              Exact(FeasibleCost(record.best_cost)) + "," + Exact(mean_cost) +
+                              "," + std::to_string(evaluations) + "," +
                               std::to_string(cache_hits());
     if (swarm->count() > 1) {
       for (int j = 0; j < swarm->count(); ++j) {
-        history_row += "," + Exact(swarm->island(j).best_cost());
+        history_row += "," + Exact(FeasibleCost(swarm->island(j).best_cost()));
       }
     }
     history_row += "," + Exact(now) + "\n";
@@ -1071,9 +1112,9 @@ Expected<TuningResult> RunTuning(const RunSetup& setup, Evaluator& inner,
       report.run_id = result.run_id;
       report.iteration = swarm->iteration();
       report.max_iterations = setup.swarm.max_iterations;
-      report.best_cost = swarm->best_cost();
+      report.best_cost = FeasibleCost(swarm->best_cost());
       report.cost_label = "best " + ObjectiveLabel(setup.objectives[0]);
-      report.mean_cost = record.mean_cost;
+      report.mean_cost = mean_cost;
       report.best_position = swarm->best_position();
       report.names = &setup.names;
       SetCounters(report, setup, evaluations, cache_hits());
@@ -1091,6 +1132,10 @@ Expected<TuningResult> RunTuning(const RunSetup& setup, Evaluator& inner,
 
   if (Status s = writer.Flush(); !s.ok()) return s;
   result.best_cost = swarm->best_cost();
+  // An infeasible best (no feasible candidate was found): its violation, and its cost once the
+  // final scores have it (unknown until then: +inf).
+  result.best_violation = ViolationOfCost(result.best_cost);
+  result.best_cost = FeasibleCost(result.best_cost);
   result.best_position = swarm->best_position();
   result.at_bounds = GainsAtBounds(setup, result.best_position);
   result.objective = ObjectiveLabel(setup.objectives[0]);
@@ -1103,6 +1148,7 @@ Expected<TuningResult> RunTuning(const RunSetup& setup, Evaluator& inner,
   std::optional<FinalScores> scores;
   if (finished && options.final_metrics && swarm->has_best()) {
     scores = FinalizeScores(setup, result);
+    if (result.best_violation > 0.0) result.best_cost = scores->best.cost();
   }
   if (Status s = WriteFileAtomically((dir / "best.json").string(),
                                      BestJson(result, setup, finished).dump(2) + "\n");

@@ -21,6 +21,8 @@
 #include <utility>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "checkpoint.pb.h"
 #include "coordinator/evaluator.hpp"
 #include "coordinator/pso/swarm.hpp"
@@ -76,6 +78,11 @@ struct TuningResult {
   std::vector<std::pair<std::string, double>> best_cases;
   /// Stop criteria that resumes changed, oldest first (best.json "stop_criteria_changes").
   std::vector<StopCriterionChange> stop_criteria_changes;
+  /// An infeasible best's total violation (no candidate was feasible); 0 = a feasible best.
+  double best_violation = 0.0;
+  /// best.json "constraints" (constrained runs, when finished): feasible, violation and each
+  /// case's measures of the best.
+  nlohmann::json constraints;
   std::string objective = "ISE";    ///< the (first) objective, as the config spells it
   int front_size = 0;               ///< multi-objective: members of the Pareto front
   double front_lowest_first = 0.0;  ///< multi-objective: the front's lowest first objective

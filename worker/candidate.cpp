@@ -12,7 +12,25 @@ CandidateEvaluation EvaluateCandidate(const sim::EpisodeSpec& base,
   sim::EpisodeOptions options;
   options.cost_bound = bound.value;
   options.bound_on = bound.on;
-  return EvaluationOf(sim::RunEpisode(spec, options));
+  if (spec.constraints.empty()) return EvaluationOf(sim::RunEpisode(spec, options));
+  // Recording samples the dense output; it does not change the steps, so the costs are the
+  // unconstrained episode's bits.
+  options.record_trajectory = true;
+  options.sample_interval_s = sim::kConstraintSampleS;
+  const sim::EpisodeResult result = sim::RunEpisode(spec, options);
+  CandidateEvaluation e = EvaluationOf(result);
+  if (result.ok()) e.violation = sim::TotalViolation(sim::MeasureConstraints(spec, result));
+  return e;
+}
+
+std::vector<sim::ConstraintValue> MeasureCandidateConstraints(const sim::EpisodeSpec& spec) {
+  if (spec.constraints.empty()) return {};
+  sim::EpisodeOptions options;
+  options.record_trajectory = true;
+  options.sample_interval_s = sim::kConstraintSampleS;
+  const sim::EpisodeResult result = sim::RunEpisode(spec, options);
+  if (!result.ok()) return {};
+  return sim::MeasureConstraints(spec, result);
 }
 
 CandidateEvaluation EvaluationOf(const sim::EpisodeResult& r) {

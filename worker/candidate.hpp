@@ -21,6 +21,9 @@ struct CandidateEvaluation {
   double itae = 0.0;
   double effort = 0.0;
   int64_t rhs_evaluations = 0;
+  /// The sum of the constraint violations (sim/constraints.hpp) of an episode that ran to its
+  /// end; 0 = feasible (and when the spec has no constraints, or the episode was pruned/failed).
+  double violation = 0.0;
   bool cached = false;     ///< answered from the evaluation cache, not simulated
   std::string worker;      ///< who simulated it ("local" in process)
 };
@@ -49,10 +52,17 @@ struct CostBound {
   sim::CostIntegral on = sim::CostIntegral::kSquaredError;
 };
 
-/// Sets names[i] = values[i] on the spec's gains and runs the episode (cost only, no trajectory).
+/// Sets names[i] = values[i] on the spec's gains and runs the episode (cost only; with
+/// constraints, on a trajectory sampled every sim::kConstraintSampleS, and their violation).
 /// Precondition: names are gain names and sizes match (validated at the edge).
 CandidateEvaluation EvaluateCandidate(const sim::EpisodeSpec& base,
                                       std::span<const std::string> names,
                                       std::span<const double> values, const CostBound& bound = {});
+
+/// The episode of `spec` as a constrained candidate's is run (recorded on the
+/// sim::kConstraintSampleS grid) and its constraint measures: what the results report for a gain
+/// set, the same bits the search saw. Empty when the spec has no constraints or the episode did
+/// not run to its end.
+std::vector<sim::ConstraintValue> MeasureCandidateConstraints(const sim::EpisodeSpec& spec);
 
 }  // namespace dptune

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common/files.hpp"
+#include "worker/candidate.hpp"
 #include "worker/sim/gains.hpp"
 
 namespace dptune {
@@ -82,7 +83,25 @@ EpisodeSummary SimulateWithMetrics(const sim::EpisodeSpec& spec) {
                                                 tr.t.front() + settled_s);
     }
   }
+  summary.constraints = MeasureCandidateConstraints(spec);
   return summary;
+}
+
+nlohmann::json ConstraintsToJson(const std::vector<sim::Constraint>& constraints,
+                                 const std::vector<sim::ConstraintValue>& values) {
+  constexpr const char* kAxes[3] = {"x", "y", "psi"};
+  nlohmann::json out = nlohmann::json::array();
+  for (size_t k = 0; k < values.size() && k < constraints.size(); ++k) {
+    const sim::Constraint& c = constraints[k];
+    nlohmann::json m = {{"kind", sim::ToString(c.kind)},
+                        {"max", c.max},
+                        {"value", NumberOrNull(values[k].value)},
+                        {"violation", values[k].violation},
+                        {"binds", values[k].value >= 0.99 * c.max}};
+    if (c.kind != sim::ConstraintKind::kFootprint) m["axis"] = kAxes[c.axis];
+    out.push_back(std::move(m));
+  }
+  return out;
 }
 
 nlohmann::json SummaryToJson(const EpisodeSummary& summary) {
@@ -154,6 +173,16 @@ nlohmann::json SummaryToJson(const EpisodeSummary& summary) {
     j["phase_starts_s"].push_back(phase.start_time_s);
   }
   j["units"] = UnitsJson(spec.units);
+  if (!spec.constraints.empty()) {
+    // Measured only for an episode that ran to its end: otherwise null (neither feasible nor not).
+    const bool measured = summary.constraints.size() == spec.constraints.size();
+    j["constraints"] = {
+        {"feasible", measured ? nlohmann::json(sim::TotalViolation(summary.constraints) == 0.0)
+                              : nlohmann::json()},
+        {"violation", measured ? nlohmann::json(sim::TotalViolation(summary.constraints))
+                               : nlohmann::json()},
+        {"measures", ConstraintsToJson(spec.constraints, summary.constraints)}};
+  }
   j["controller"] = sim::ToString(spec.controller.kind);
   j["controller_note"] = ControllerLabel(spec.controller.kind);
   nlohmann::json gains;

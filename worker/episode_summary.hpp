@@ -24,7 +24,16 @@ struct EpisodeSummary {
   /// After every stepping axis has settled (from the longest settling time; from t0 when no axis
   /// steps); empty when a stepping axis never settles or there is no trajectory.
   std::optional<sim::Footprint> footprint;
+  /// The measures of spec.constraints as a constrained candidate's episode is measured
+  /// (MeasureCandidateConstraints: the values the search saw); empty without constraints or when
+  /// the episode did not run to its end.
+  std::vector<sim::ConstraintValue> constraints;
 };
+
+/// The constraint measures as outputs show them: [{"kind", "axis" (x, y, psi; not for the
+/// footprint), "max", "value", "violation", "binds" (violated or within 1 % of max)}].
+nlohmann::json ConstraintsToJson(const std::vector<sim::Constraint>& constraints,
+                                 const std::vector<sim::ConstraintValue>& values);
 
 /// v, or null when it is not finite (JSON has no infinity or NaN): how every output writes a cost.
 nlohmann::json NumberOrNull(double v);
@@ -38,7 +47,8 @@ EpisodeSummary SimulateWithMetrics(const sim::EpisodeSpec& spec);
 /// (per axis; null limit = unlimited), plus the controller and gains used. axes.qN.step says
 /// whether the axis makes a step; footprint {from_s, mean/max_position_error_m, radius95_m,
 /// mean/max_heading_error_rad, samples} or null (a stepping axis never settled); setpoint and
-/// phase_starts_s (the disturbance's phases) of the episode's scenario; units (UnitsJson). Forces,
+/// phase_starts_s (the disturbance's phases) of the episode's scenario; units (UnitsJson);
+/// with constraints, "constraints": {"feasible", "violation", "measures": ConstraintsToJson}. Forces,
 /// limits and effort are in the config's units (SI: N, N m), as the trajectory.
 nlohmann::json SummaryToJson(const EpisodeSummary& summary);
 

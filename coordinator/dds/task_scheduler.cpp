@@ -435,6 +435,7 @@ std::vector<Drop> TaskScheduler::OnResult(const messages::ResultMessage& r, Time
     c.iae = e.iae;
     c.itae = e.itae;
     c.effort = e.effort;
+    c.violation = e.violation;
     c.rhs_evaluations = static_cast<int64_t>(e.rhs_evaluations);
     c.worker = r.worker_id;
   }

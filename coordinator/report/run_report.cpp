@@ -660,6 +660,22 @@ void StepMetricsTable(HtmlPage& page, const json& data, const std::vector<Episod
   row("", {"IAE", "/iae", "sig", true});
   row("", {"ITAE", "/itae", "sig", true});
   row("", {"effort \u222b\u03c4\u1d40\u03c4 dt", "/effort", "sig", true});
+  // The config's constraints (issue 16): each measure against its max, and the total violation
+  // (0 = feasible; Deb's rules rank by it).
+  for (const EpisodeView& e : episodes) {
+    if (!e.metrics.is_object() || !e.metrics.contains("constraints")) continue;
+    const json& measures = e.metrics["constraints"]["measures"];
+    for (size_t k = 0; k < measures.size(); ++k) {
+      const json& m = measures[k];
+      std::string label = TextAt(m, "kind");
+      if (m.contains("axis")) label += " " + TextAt(m, "axis");
+      label += " \u2264 " + Sig(m.value("max", 0.0));
+      row(k == 0 ? "constraints <span class=\"ref\">binding: within 1 % or over</span>" : "",
+          {label, "/constraints/measures/" + std::to_string(k) + "/value", "%.4g", true});
+    }
+    row("", {"total violation (0 = feasible)", "/constraints/violation", "%.4g", true});
+    break;
+  }
   page.Raw("</tbody>\n</table>\n");
   if (compare) {
     page.Raw("<p class=\"subtitle\">Improvement = (" + EscapeXml(episodes[0].label) + " \u2212 " +

@@ -240,6 +240,34 @@ search { name: "kq3" lower: 0.01 upper: 10 }
   std::filesystem::remove_all(dir);
 }
 
+// A constrained config (issue 16): each answer says the gain set's violation and whether it is
+// feasible, as simulate measures them.
+TEST(EvaluateCliTest, AConstrainedConfigSaysWhichGainSetsAreFeasible) {
+  const std::string dir = FreshDir("evaluate-constraints");
+  const std::string config = dir + "/c.textproto";
+  std::ofstream(config) << R"(
+scenario { t_final_s: 200 }
+thrusters { max_force: [0.5, 0.5, 0.1] }
+constraint { kind: THRUSTER_USAGE axis: X max: 1 }
+search { name: "kq1" lower: 0.01 upper: 10 }
+)";
+  const CliResult r = Evaluate("-c " + config, "[0.05]\n[10]\n");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::vector<nlohmann::json> out = JsonLines(r.out);
+  ASSERT_EQ(out.size(), 2u);
+  // A small K_q asks for little surge force, a large one for more than the thruster gives.
+  EXPECT_EQ(out[0]["feasible"], true) << out[0].dump();
+  EXPECT_EQ(out[0]["violation"], 0.0);
+  EXPECT_EQ(out[1]["feasible"], false) << out[1].dump();
+  EXPECT_GT(out[1]["violation"].get<double>(), 0.0);
+  const CliResult simulated = RunDptune("simulate --json -c " + config + " --gains kq1=10");
+  ASSERT_EQ(simulated.exit_code, 0) << simulated.err;
+  const auto s = nlohmann::json::parse(simulated.out);
+  EXPECT_EQ(s["constraints"]["violation"], out[1]["violation"]);
+  EXPECT_EQ(s["constraints"]["measures"][0]["binds"], true);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(EvaluateCliTest, ABadConfigIsRefusedBeforeAnyInput) {
   const CliResult r = Evaluate("-c /nonexistent/config.textproto", "[1, 2, 3]\n");
   EXPECT_EQ(r.exit_code, 2);

@@ -184,6 +184,60 @@ TEST(PruningTest, SeveralScenariosKeepThePathForEachAggregation) {
   }
 }
 
+// Constraints (issue 16): the swarm is told Deb's rules as one number (SwarmCost). Pruning stays
+// exact: a candidate stopped at a feasible personal best's cost cannot beat it, feasible or not,
+// and an infeasible personal best gives a bound no episode reaches. The paper's problem with
+// thruster limits and a demand not to ask for more surge or sway force than they give.
+constexpr char kConstrained[] = R"(
+scenario { t_final_s: 200 }
+thrusters { max_force: [0.5, 0.5, 0.1] }
+constraint { kind: THRUSTER_USAGE axis: X max: 1 }
+constraint { kind: THRUSTER_USAGE axis: Y max: 1 }
+search { name: "kq1" lower: 0.001 upper: 10 }
+search { name: "kq2" lower: 0.001 upper: 10 }
+search { name: "kq3" lower: 0.001 upper: 10 }
+optimizer { swarm_size: 12 max_iterations: 15 max_stall_iterations: 100 seed: 4 cache: false }
+)";
+
+TEST(PruningTest, AConstrainedRunKeepsThePathAndItsBestIsFeasible) {
+  ExpectPruningKeepsThePath(kConstrained, 3);
+  // The rows say each candidate's violation; the swarm met both kinds.
+  const RunSetup setup = MakeSetup(kConstrained, true);
+  const std::string dir = TempDir("constrained");
+  LocalEvaluator local(setup.ScenarioEpisodes(), setup.names, 2);
+  TuningRunOptions options;
+  options.run_id = "constrained";
+  options.output_dir = dir;
+  auto result = RunTuning(setup, local, options, nullptr);
+  ASSERT_TRUE(result.ok()) << result.status().message();
+  std::ifstream in(dir + "/evaluations.csv");
+  std::string header;
+  std::getline(in, header);
+  EXPECT_TRUE(header.ends_with(",violation")) << header;
+  int feasible = 0, infeasible = 0;
+  for (const auto& row : ReadCsv(dir + "/evaluations.csv")) {
+    if (row[6] != "ok") continue;
+    (std::stod(row.back()) > 0 ? infeasible : feasible) += 1;
+  }
+  EXPECT_GT(feasible, 0);
+  EXPECT_GT(infeasible, 0);
+  // best.json: the best is feasible, says its measures, and its cost is its ISE.
+  const nlohmann::json best = ReadJson(dir + "/best.json");
+  EXPECT_EQ(best["cost"].get<double>(), result->best_cost);
+  EXPECT_LT(result->best_cost, 1e6);
+  const nlohmann::json& c = best["constraints"];
+  EXPECT_EQ(c["feasible"], true);
+  EXPECT_EQ(c["violation"], 0.0);
+  ASSERT_EQ(c["cases"].size(), 1u);
+  ASSERT_EQ(c["cases"][0]["measures"].size(), 2u);
+  for (const auto& m : c["cases"][0]["measures"]) {
+    EXPECT_EQ(m["kind"], "thruster_usage");
+    EXPECT_LE(m["value"].get<double>(), 1.0);
+    EXPECT_EQ(m["binds"], m["value"].get<double>() >= 0.99);
+  }
+  fs::remove_all(dir);
+}
+
 // A multi-objective run is not pruned (docs/pruning.md): its jobs carry no bound, and it is the
 // same run with prune on or off.
 TEST(PruningTest, AMultiObjectiveRunSimulatesEveryEpisodeWhole) {

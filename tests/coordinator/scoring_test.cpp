@@ -102,5 +102,49 @@ TEST(ScoringTest, AScenarioBoundIsTheLeastValueThatMakesTheAggregateReachTheBoun
   EXPECT_DOUBLE_EQ(ScenarioBound(Aggregation::kMean, std::vector<double>{4.0}, weights, 5.0), 6.0);
 }
 
+// Deb's feasibility rules (issue 16) as the one number the swarm compares with <: every pair of
+// the table below is ordered as the rules say, and the encoding reads back.
+TEST(ScoringTest, TheSwarmCostRanksCandidatesByDebsRules) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const auto candidate = [](double cost, double violation,
+                            sim::EpisodeStatus status = sim::EpisodeStatus::kOk) {
+    ScoredCandidate c;
+    c.objectives = {cost};
+    c.violation = violation;
+    c.status = status;
+    return c;
+  };
+  // From best to worst: feasible by cost, then infeasible by violation (whatever their cost),
+  // then those that cannot be ranked (pruned: a lower bound only; failed).
+  const std::vector<ScoredCandidate> ranked = {
+      candidate(0.0, 0.0),     candidate(1003.28, 0.0), candidate(1e12, 0.0),
+      candidate(0.5, 1e-9),    candidate(1e12, 1e-9),   candidate(0.5, 0.25),
+      candidate(0.1, 3.0),     candidate(0.1, 1e30),
+  };
+  for (size_t a = 0; a < ranked.size(); ++a) {
+    for (size_t b = a + 1; b < ranked.size(); ++b) {
+      const bool strictly = !(ranked[a].violation > 0 && ranked[b].violation > 0 &&
+                              ranked[a].violation == ranked[b].violation);
+      if (strictly) {
+        EXPECT_LT(SwarmCost(ranked[a]), SwarmCost(ranked[b])) << a << " vs " << b;
+      } else {
+        EXPECT_EQ(SwarmCost(ranked[a]), SwarmCost(ranked[b])) << a << " vs " << b;
+      }
+    }
+  }
+  // Equal violations tie whatever their costs (Deb: infeasible ones compare by violation only).
+  EXPECT_EQ(SwarmCost(candidate(0.5, 1e-9)), SwarmCost(candidate(1e12, 1e-9)));
+  EXPECT_EQ(SwarmCost(candidate(1.0, 0.0, sim::EpisodeStatus::kPruned)), kInf);
+  EXPECT_EQ(SwarmCost(candidate(kInf, 0.0, sim::EpisodeStatus::kDiverged)), kInf);
+  // A feasible cost is the objective bit for bit (an unconstrained run's path is unchanged).
+  EXPECT_EQ(SwarmCost(candidate(1003.284947, 0.0)), 1003.284947);
+  EXPECT_FALSE(IsInfeasibleCost(1003.284947));
+  EXPECT_FALSE(IsInfeasibleCost(kInf));
+  EXPECT_TRUE(IsInfeasibleCost(SwarmCost(candidate(1.0, 0.25))));
+  // The violation reads back to rounding (relative 1e-15).
+  EXPECT_NEAR(ViolationOfCost(SwarmCost(candidate(1.0, 0.25))), 0.25, 1e-15);
+  EXPECT_EQ(ViolationOfCost(1003.0), 0.0);
+}
+
 }  // namespace
 }  // namespace dptune

@@ -50,14 +50,19 @@ std::string Core(const std::string& path) {
   return out;
 }
 
-TEST(DdsScenariosTest, EachScenarioIsATaskAndTheResultMatchesInProcess) {
-  const std::string dir = FreshDir("dds-scenarios");
-  std::ofstream(dir + "/c.textproto") << kConfig;
+// Runs dir/c.textproto in process (into dir/local) and on 2 DDS workers (dir/dds): both exit 0.
+void RunInProcessAndOverDds(const std::string& dir) {
   const CliResult local =
       RunDptune("run --in-process -q -c " + dir + "/c.textproto -o " + dir + "/local");
   ASSERT_EQ(local.exit_code, 0) << local.err;
   const CliResult dds = RunDptune("run -w 2 -q -c " + dir + "/c.textproto -o " + dir + "/dds");
   ASSERT_EQ(dds.exit_code, 0) << dds.err;
+}
+
+TEST(DdsScenariosTest, EachScenarioIsATaskAndTheResultMatchesInProcess) {
+  const std::string dir = FreshDir("dds-scenarios");
+  std::ofstream(dir + "/c.textproto") << kConfig;
+  ASSERT_NO_FATAL_FAILURE(RunInProcessAndOverDds(dir));
   const auto a = nlohmann::json::parse(Slurp(dir + "/local/best.json"));
   const auto b = nlohmann::json::parse(Slurp(dir + "/dds/best.json"));
   EXPECT_EQ(a["cost"], b["cost"]);
@@ -68,6 +73,39 @@ TEST(DdsScenariosTest, EachScenarioIsATaskAndTheResultMatchesInProcess) {
   const auto stats = nlohmann::json::parse(Slurp(dir + "/dds/dds_stats.json"));
   EXPECT_EQ(stats["results_accepted"].get<int64_t>(), b["simulated"].get<int64_t>());
   EXPECT_EQ(b["episodes"].get<int64_t>(), 3 * b["evaluations"].get<int64_t>());
+  fs::remove_all(dir);
+}
+
+// Constraints (issue 16) over DDS: each job's violation travels in its Result, and the run is the
+// in-process one bit for bit (the violation column included), its best's constraints too.
+TEST(DdsScenariosTest, AConstrainedRunMatchesInProcess) {
+  const std::string dir = FreshDir("dds-constraints");
+  std::ofstream(dir + "/c.textproto") << kConfig << R"(
+thrusters { max_force: [0.5, 0.5, 0.1] }
+constraint { kind: THRUSTER_USAGE axis: X max: 1 }
+constraint { kind: SETTLING_TIME axis: Y max: 200 }
+)";
+  ASSERT_NO_FATAL_FAILURE(RunInProcessAndOverDds(dir));
+  const auto a = nlohmann::json::parse(Slurp(dir + "/local/best.json"));
+  const auto b = nlohmann::json::parse(Slurp(dir + "/dds/best.json"));
+  EXPECT_EQ(a["cost"], b["cost"]);
+  EXPECT_EQ(a["gains"], b["gains"]);
+  EXPECT_EQ(a["constraints"], b["constraints"]);
+  ASSERT_TRUE(b["constraints"].contains("feasible"));
+  const std::string rows = Core(dir + "/dds/evaluations.csv");
+  EXPECT_EQ(Core(dir + "/local/evaluations.csv"), rows);
+  EXPECT_NE(rows.find(",violation"), std::string::npos);
+  // Some candidate was infeasible: a non-zero violation came over DDS.
+  std::stringstream lines(rows);
+  std::string line;
+  std::getline(lines, line);
+  bool violated = false;
+  while (std::getline(lines, line)) {
+    const std::string last = line.substr(0, line.size() - 1);  // Core ends each row with ","
+    const double v = std::stod(last.substr(last.rfind(',') + 1));
+    violated = violated || v > 0;
+  }
+  EXPECT_TRUE(violated);
   fs::remove_all(dir);
 }
 

@@ -162,6 +162,7 @@ void ResultCase(const uint8_t* data, size_t size) {
     e.iae = in.Value();
     e.itae = in.Value();
     e.effort = in.Value();
+    e.violation = in.Value();
     e.rhs_evaluations = in.Raw<uint64_t>();
     e.elapsed_us = in.Raw<uint32_t>();
     if (like_task && in.Flip()) {

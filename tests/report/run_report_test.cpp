@@ -308,6 +308,34 @@ TEST(SimulateReportTest, AnSiVesselIsShownInKilonewtonsAndHeadingsInDegrees) {
   fs::remove_all(dir);
 }
 
+// Constraints (issue 16): the step-metrics table shows each measure against its max and the total
+// violation, from metrics.json's "constraints".
+TEST(SimulateReportTest, ConstraintsAreShownWithTheirMeasures) {
+  const std::string dir = FreshDir("report-constraints");
+  fs::create_directories(dir);
+  std::ofstream(dir + "/c.textproto") << "scenario { t_final_s: 300 }\n"
+                                         "thrusters { max_force: [0.5, 0.5, 0.1] }\n"
+                                         "constraint { kind: THRUSTER_USAGE axis: X max: 0.5 }\n"
+                                         "constraint { kind: FOOTPRINT max: 0.2 }\n";
+  const CliResult r = RunDptune("simulate -o " + dir + "/out -c " + dir + "/c.textproto");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json metrics = ReadJsonFile(dir + "/out/metrics.json");
+  ASSERT_EQ(metrics["constraints"]["measures"].size(), 2u);
+  const ParsedReport rep = ReadReport(dir + "/out/report.html");
+  ASSERT_TRUE(rep.xml.root) << rep.xml.error;
+  ExpectTablesMatchData(rep);
+  int cells = 0;
+  for (const XmlNode* td : rep.xml.root->FindAll("td")) {
+    const std::string key = td->Attr("data-key");
+    if (key.find("/constraints/") != std::string::npos) ++cells;
+  }
+  EXPECT_EQ(cells, 3) << "two measures and the total violation";
+  const std::string html = ReadText(dir + "/out/report.html");
+  EXPECT_THAT(html, HasSubstr("thruster_usage x \u2264 0.5"));
+  EXPECT_THAT(html, HasSubstr("footprint \u2264 0.2"));
+  fs::remove_all(dir);
+}
+
 TEST(SimulateReportTest, CompareTwoGainSets) {
   const std::string dir = FreshDir("report-compare");
   const CliResult r = RunDptune("simulate -o " + dir + " --compare kq1=10,kq2=10,kq3=4.125");

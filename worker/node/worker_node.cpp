@@ -646,6 +646,7 @@ struct WorkerNode::Impl {
       e.iae = c.iae;
       e.itae = c.itae;
       e.effort = c.effort;
+      e.violation = c.violation;
       e.rhs_evaluations = static_cast<uint64_t>(std::max<int64_t>(c.rhs_evaluations, 0));
       e.elapsed_us = static_cast<uint64_t>(
           std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - start).count());

@@ -7,6 +7,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "worker/sim/constraints.hpp"
 #include "worker/sim/controller.hpp"
 #include "worker/sim/disturbance.hpp"
 #include "worker/sim/types.hpp"
@@ -91,6 +92,9 @@ struct EpisodeSpec {
   CostParams cost;
   ThrusterParams thrusters;
   UnitSystem units;
+  /// The run's constraints (config `constraint`), measured by candidates (worker/candidate.hpp);
+  /// RunEpisode itself ignores them.
+  std::vector<Constraint> constraints;
 };
 
 enum class EpisodeStatus {

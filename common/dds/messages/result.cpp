@@ -23,7 +23,7 @@ Status CheckEntry(const ResultMessage::Entry& e) {
         return Malformed(kCostField, job + "ok with cost " + std::to_string(e.cost));
       }
       if (!NonNegativeFinite(e.ise) || !NonNegativeFinite(e.iae) || !NonNegativeFinite(e.itae) ||
-          !NonNegativeFinite(e.effort)) {
+          !NonNegativeFinite(e.effort) || !NonNegativeFinite(e.violation)) {
         return Malformed(kCostField, job + "ok with a metric that is negative or not finite");
       }
       return Status::Ok();
@@ -32,7 +32,7 @@ Status CheckEntry(const ResultMessage::Entry& e) {
         return Malformed(kCostField, job + "pruned with cost " + std::to_string(e.cost));
       }
       if (!NonNegativeFinite(e.ise) || !NonNegativeFinite(e.iae) || !NonNegativeFinite(e.itae) ||
-          !NonNegativeFinite(e.effort)) {
+          !NonNegativeFinite(e.effort) || !NonNegativeFinite(e.violation)) {
         return Malformed(kCostField, job + "pruned with a metric that is negative or not finite");
       }
       return Status::Ok();
@@ -142,6 +142,7 @@ Status Encode(const ResultMessage& m, dptune_v2_Result& out) {
     w.iae = e.iae;
     w.itae = e.itae;
     w.effort = e.effort;
+    w.violation = e.violation;
     w.rhs_evaluations = e.rhs_evaluations;
     w.elapsed_us = e.elapsed_us;
     w.gains_hash = e.gains_hash;
@@ -183,6 +184,7 @@ Expected<ResultMessage> Decode(const dptune_v2_Result& s) {
     e.iae = w.iae;
     e.itae = w.itae;
     e.effort = w.effort;
+    e.violation = w.violation;
     e.rhs_evaluations = w.rhs_evaluations;
     e.elapsed_us = w.elapsed_us;
     e.gains_hash = w.gains_hash;

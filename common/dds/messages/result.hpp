@@ -38,6 +38,7 @@ struct ResultMessage {
     double iae = 0;
     double itae = 0;
     double effort = 0;
+    double violation = 0;  ///< constraint violation, finite >= 0 (0 = feasible)
     uint64_t rhs_evaluations = 0;
     uint64_t elapsed_us = 0;
     uint64_t gains_hash = 0;  ///< GainsHash of the gains simulated
@@ -56,8 +57,8 @@ Status Encode(const ResultMessage& m, dptune_v2_Result& out);
 Status EncodeKey(const ResultMessage::Key& key, dptune_v2_Result& out);
 /// Checks what a result can be checked for alone: ids bounded and not empty, task id and session
 /// not 0, 1..kMaxBatch entries with distinct non-zero job ids, each status in the enum (read as
-/// its integer) and consistent with its values: kOk with a finite non-negative cost and finite
-/// non-negative ISE, IAE, ITAE and effort; kPruned with a finite non-negative cost; every other
+/// its integer) and consistent with its values: kOk and kPruned with a finite non-negative cost
+/// and finite non-negative ISE, IAE, ITAE, effort and constraint violation; every other
 /// status with cost +inf. Whether it answers a task this coordinator issued is the scheduler's
 /// to check (coordinator/dds/task_scheduler.hpp).
 Expected<ResultMessage> Decode(const dptune_v2_Result& s);

@@ -61,6 +61,7 @@ ResultMessage SomeResult() {
   ok.iae = 1;
   ok.itae = 2;
   ok.effort = 3;
+  ok.violation = 0.25;
   ok.rhs_evaluations = 6854;
   ok.elapsed_us = 480;
   ok.gains_hash = 99;
@@ -173,6 +174,7 @@ TEST(CodecTest, ResultRoundTripsEveryStatus) {
   EXPECT_EQ(back->detail, r.detail);
   EXPECT_EQ(back->results[0].cost, r.results[0].cost);
   EXPECT_EQ(back->results[0].rhs_evaluations, 6854u);
+  EXPECT_EQ(back->results[0].violation, 0.25);
   EXPECT_EQ(back->results[0].gains_hash, 99u);
   EXPECT_EQ(back->results[1].status, JobStatus::kDiverged);
   EXPECT_EQ(back->results[1].attempt, 2u);
@@ -190,6 +192,9 @@ TEST(CodecTest, ResultValuesMustFitTheirStatus) {
       {"ok nan", [](ResultMessage& r) { r.results[0].cost = std::nan(""); }, "cost"},
       {"ok negative", [](ResultMessage& r) { r.results[0].cost = -1; }, "cost"},
       {"ok inf effort", [](ResultMessage& r) { r.results[0].effort = kInf; }, "cost"},
+      {"ok negative violation", [](ResultMessage& r) { r.results[0].violation = -1; }, "cost"},
+      {"pruned nan violation",
+       [](ResultMessage& r) { r.results[2].violation = std::nan(""); }, "cost"},
       {"failure finite", [](ResultMessage& r) { r.results[1].cost = 5; }, "cost"},
       {"pruned inf", [](ResultMessage& r) { r.results[2].cost = kInf; }, "cost"},
       {"job 0", [](ResultMessage& r) { r.results[0].job_id = 0; }, "malformed"},

@@ -1,0 +1,84 @@
+#include "worker/sim/constraints.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "worker/sim/episode.hpp"
+#include "worker/sim/metrics.hpp"
+
+namespace dptune::sim {
+
+const char* ToString(ConstraintKind kind) {
+  switch (kind) {
+    case ConstraintKind::kThrusterUsage: return "thruster_usage";
+    case ConstraintKind::kTimeSaturated: return "saturated_time";
+    case ConstraintKind::kSettlingTime: return "settling_time";
+    case ConstraintKind::kFootprint: return "footprint";
+  }
+  return "?";
+}
+
+std::vector<ConstraintValue> MeasureConstraints(const EpisodeSpec& spec,
+                                                const EpisodeResult& result) {
+  const Trajectory& tr = result.trajectory;
+  const double t_final = spec.scenario.t_final_s;
+  std::array<std::vector<double>, 3> q;
+  for (int axis = 0; axis < 3; ++axis) {
+    q[axis].resize(tr.t.size());
+    for (size_t k = 0; k < tr.t.size(); ++k) q[axis][k] = tr.q[k][axis];
+  }
+  // Settling per axis, as the results' step metrics define it (no step: 0; never: t_final).
+  std::array<double, 3> settling{0.0, 0.0, 0.0};
+  bool settles = true;
+  for (int axis = 0; axis < 3 && tr.t.size() >= 2; ++axis) {
+    const double min_step = axis < 2 ? kMinStepPosition : kMinStepHeading;
+    if (std::abs(q[axis].front() - spec.scenario.setpoint[axis]) < min_step) continue;
+    const double s = ComputeStepInfo(tr.t, q[axis]).settling_time_s;
+    if (std::isfinite(s)) {
+      settling[axis] = s;
+    } else {
+      settling[axis] = t_final;
+      settles = false;
+    }
+  }
+  std::vector<ConstraintValue> out;
+  out.reserve(spec.constraints.size());
+  for (const Constraint& c : spec.constraints) {
+    double value = 0.0;
+    switch (c.kind) {
+      case ConstraintKind::kThrusterUsage: {
+        double peak = 0.0;
+        for (const Vec3& tau : tr.tau_commanded) peak = std::max(peak, std::abs(tau[c.axis]));
+        value = peak / spec.thrusters.max_force[c.axis];
+        break;
+      }
+      case ConstraintKind::kTimeSaturated:
+        value = result.saturated_time_s[c.axis];
+        break;
+      case ConstraintKind::kSettlingTime:
+        value = settling[c.axis];
+        break;
+      case ConstraintKind::kFootprint: {
+        if (tr.t.empty()) break;
+        const double from = settles ? tr.t.front() + *std::max_element(settling.begin(),
+                                                                       settling.end())
+                                    : 0.5 * t_final;
+        const double setpoint[3] = {spec.scenario.setpoint[0], spec.scenario.setpoint[1],
+                                    spec.scenario.setpoint[2]};
+        value = ComputeFootprint(tr.t, q[0], q[1], q[2], setpoint, from).radius95;
+        break;
+      }
+    }
+    out.push_back({value, std::max(0.0, value - c.max) / c.max});
+  }
+  return out;
+}
+
+double TotalViolation(std::span<const ConstraintValue> values) {
+  double sum = 0.0;
+  for (const ConstraintValue& v : values) sum += v.violation;
+  return sum;
+}
+
+}  // namespace dptune::sim
