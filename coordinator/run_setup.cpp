@@ -290,7 +290,8 @@ std::string AtBoundsAdvice(const std::vector<GainAtBound>& at_bounds) {
   return std::to_string(at_bounds.size()) + " gain(s) ended on a bound of the search box: " +
          which +
          ". The box, not the physics, chose them: widen search[].lower/upper, or make large "
-         "gains cost something (cost.objectives with effort, thruster limits); see "
+         "gains cost something (cost.objectives with effort, thruster limits, constraint "
+         "entries); see "
          "docs/optimizer.md, \"Gains on the bounds\"";
 }
 

@@ -883,7 +883,8 @@ std::string RunReport(Context& ctx, const json& best, const std::string& best_pr
     }
     page.Raw("<p class=\"warning\" id=\"at-bounds\"><b>Gains on the search bounds:</b> " + which +
              ". The box, not the physics, chose them: widen <code>search[].lower/upper</code>, "
-             "or make large gains cost something (an effort objective, thruster limits). See "
+             "or make large gains cost something (an effort objective, thruster limits, "
+             "constraints). See "
              "docs/optimizer.md, \u201cGains on the bounds\u201d.</p>\n");
   }
 
