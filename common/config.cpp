@@ -380,6 +380,12 @@ Status ConvertConstraints(const pb::RunConfig& config, const Checker& check,
       return check.Fail(field + ".max", Num(c.max()), "must be finite and > 0");
     }
     out.max = c.max();
+    // proto3 enums are open (see the sinusoid's axis): an undeclared number must not index.
+    if (c.axis() != pb::AXIS_UNSPECIFIED && c.axis() != pb::X && c.axis() != pb::Y &&
+        c.axis() != pb::PSI) {
+      return check.Fail(field + ".axis", std::to_string(static_cast<int>(c.axis())),
+                        "must be X, Y or PSI (or left out: every axis)");
+    }
     const bool thrusters = out.kind == sim::ConstraintKind::kThrusterUsage ||
                            out.kind == sim::ConstraintKind::kTimeSaturated;
     if (out.kind == sim::ConstraintKind::kFootprint) {
@@ -659,6 +665,12 @@ Expected<sim::EpisodeSpec> ToEpisodeSpec(const pb::RunConfig& config, const std:
   // exactly (a power of two). The gains stay SI: ControllerTerms converts them.
   double force_unit = 1.0;
   if (si) {
+    // From a model boat to the largest ship, with room: outside, F (and the conversions) would
+    // leave the range of doubles or mean a mass typed in the wrong unit.
+    if (!(spec.vessel.mass(0, 0) >= 1e-3 && spec.vessel.mass(0, 0) <= 1e13)) {
+      return check.Fail("vessel.mass[0]", Num(spec.vessel.mass(0, 0)),
+                        "must be in [1e-3, 1e13] kg for vessel.units = SI (the surge inertia)");
+    }
     force_unit = sim::SiForceUnit(spec.vessel.mass(0, 0));
     spec.units.force_unit_n = force_unit;
     spec.vessel.mass /= force_unit;

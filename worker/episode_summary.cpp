@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -227,21 +228,25 @@ std::string SummaryToText(const EpisodeSummary& summary) {
   }
   out << "axis   rise [s]  settling [s]  overshoot [%]  undershoot [%]  final\n";
   const char* names[3] = {"q1 x ", "q2 y ", "q3 psi"};
+  // The heading as a person reads it, in degrees (the JSON keeps radians).
+  constexpr double kDegrees = 180.0 / std::numbers::pi;
+  const char* units[3] = {" m", " m", " deg"};
   for (int axis = 0; axis < 3; ++axis) {
     const sim::StepInfo& s = summary.axes[axis];
-    std::snprintf(line, sizeof line, "%-6s %9s %13s %14s %15s  %.3g%s\n", names[axis],
+    std::snprintf(line, sizeof line, "%-6s %9s %13s %14s %15s  %.3g%s%s\n", names[axis],
                   Fixed(s.rise_time_s, 2).c_str(), Fixed(s.settling_time_s, 2).c_str(),
                   Fixed(s.overshoot_pct, 2).c_str(), Fixed(s.undershoot_pct, 2).c_str(),
-                  s.final_value, summary.step[axis] ? "" : "  (no step: starts at the set-point)");
+                  s.final_value * (axis == 2 ? kDegrees : 1.0), units[axis],
+                  summary.step[axis] ? "" : "  (no step: starts at the set-point)");
     out << line;
   }
   if (summary.footprint) {
     const sim::Footprint& f = *summary.footprint;
     std::snprintf(line, sizeof line,
                   "footprint   from t = %.1f s: position error mean %.3g, max %.3g, 95 %% radius "
-                  "%.3g m; heading error mean %.3g, max %.3g rad\n",
+                  "%.3g m; heading error mean %.3g, max %.3g deg\n",
                   f.from_s, f.mean_position_error, f.max_position_error, f.radius95,
-                  f.mean_heading_error, f.max_heading_error);
+                  f.mean_heading_error * kDegrees, f.max_heading_error * kDegrees);
     out << line;
   } else {
     out << "footprint   n/a (an axis never settles)\n";

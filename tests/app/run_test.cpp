@@ -38,7 +38,10 @@ std::string Slurp(const std::string& path) {
 
 // The paper's config without its optimizer block (whose fields are the defaults anyway), plus
 // `extra` (text format refuses a singular field given twice, so the block is replaced).
-std::string WriteConfig(const std::string& dir, const std::string& extra) {
+// The paper's config with its optimizer block replaced by `extra`; t_final_s: its episodes'
+// length instead of 1500 s ("" keeps it), for tests whose point is not the paper's result.
+std::string WriteConfig(const std::string& dir, const std::string& extra,
+                        const std::string& t_final_s = "") {
   std::ifstream paper(DPTUNE_SOURCE_DIR "/configs/paper.textproto");
   std::stringstream text;
   text << paper.rdbuf();
@@ -46,6 +49,11 @@ std::string WriteConfig(const std::string& dir, const std::string& extra) {
   const size_t optimizer = config.find("\noptimizer {");
   EXPECT_NE(optimizer, std::string::npos);
   config = config.substr(0, optimizer) + "\n" + extra + "\n";
+  if (!t_final_s.empty()) {
+    const size_t at = config.find("t_final_s: 1500");
+    EXPECT_NE(at, std::string::npos);
+    config.replace(at, std::string("t_final_s: 1500").size(), "t_final_s: " + t_final_s);
+  }
   const std::string path = dir + "/config.textproto";
   std::ofstream(path) << config;
   return path;
@@ -161,11 +169,13 @@ TEST(RunCliTest, FullDiskIsAClearErrorAtStart) {
 TEST(RunCliTest, InterruptAndResumeGiveTheUninterruptedResult) {
   const std::string dir = FreshDir("run-signal");
   // Long enough that the SIGINT (after 300 ms) lands mid-run; under a sanitizer an iteration is
-  // 10-30x slower (~0.8 s under ASan here), so an eighth of the iterations still leaves a margin.
+  // 10-30x slower (~0.8 s under ASan here), so an eighth of the iterations of 300 s episodes
+  // (~0.2 s each) still leaves a margin, and the final metrics cost a fifth.
   const int iterations = kSanitized ? 15 : 120;
   const std::string config = WriteConfig(
       dir, "optimizer { max_iterations: " + std::to_string(iterations) +
-               " max_stall_iterations: 1000 cache: false }");
+               " max_stall_iterations: 1000 cache: false }",
+      kSanitized ? "300" : "");
   ASSERT_NO_FATAL_FAILURE(RunWholeAndInterrupted(config, dir, iterations));
 
   const CliResult resumed = RunDptune("run --in-process -q -c " + config + " --resume " + dir + "/parts");
@@ -254,12 +264,13 @@ TEST(RunCliTest, AFinishedRunExtendedByResumeEqualsTheLongerRun) {
   const std::string dir = FreshDir("run-extend");
   for (const char* sub : {"short", "long", "other"}) fs::create_directories(dir + "/" + sub);
   const std::string limits = " max_stall_iterations: 1000 }";
+  // 300 s episodes: what is checked is the resume, not the paper's result (5x cheaper under ASan).
   const std::string short_config =
-      WriteConfig(dir + "/short", "optimizer { max_iterations: 6" + limits);
+      WriteConfig(dir + "/short", "optimizer { max_iterations: 6" + limits, "300");
   const std::string long_config =
-      WriteConfig(dir + "/long", "optimizer { max_iterations: 12" + limits);
+      WriteConfig(dir + "/long", "optimizer { max_iterations: 12" + limits, "300");
   const std::string other_config =
-      WriteConfig(dir + "/other", "optimizer { max_iterations: 12 swarm_size: 20" + limits);
+      WriteConfig(dir + "/other", "optimizer { max_iterations: 12 swarm_size: 20" + limits, "300");
   const std::string run = "run --in-process -q -c ";
   ASSERT_EQ(RunDptune(run + short_config + " -o " + dir + "/extended").exit_code, 0);
   ASSERT_EQ(ReadJson(dir + "/extended/best.json")["state"], "finished");

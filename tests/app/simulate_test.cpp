@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <sstream>
 
 #include <gmock/gmock.h>
@@ -9,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/app/cli_runner.hpp"
+#include "tests/support/sanitized.hpp"
 
 namespace dptune::testing {
 namespace {
@@ -221,7 +223,20 @@ TEST(SimulateCliTest, OwnVesselWithoutParticularsIsWarnedAbout) {
 TEST(SimulateCliTest, ShippedConfigsAreValid) {
   for (const auto& entry : std::filesystem::directory_iterator(DPTUNE_SOURCE_DIR "/configs")) {
     if (entry.path().extension() != ".textproto") continue;
-    const CliResult r = RunDptune("simulate --json -c " + entry.path().string());
+    // Loading validates every case; under a sanitizer only the first is simulated (the sea-state
+    // configs' cases cost ~10 s each there).
+    std::string only;
+    if (kSanitized) {
+      std::ifstream in(entry.path());
+      std::stringstream text;
+      text << in.rdbuf();
+      std::smatch first;
+      const std::string s = text.str();
+      if (std::regex_search(s, first, std::regex("cases \\{ name: \"([^\"]+)\""))) {
+        only = " --case " + first[1].str();
+      }
+    }
+    const CliResult r = RunDptune("simulate --json -c " + entry.path().string() + only);
     EXPECT_EQ(r.exit_code, 0) << entry.path() << ": " << r.err;
   }
 }

@@ -147,6 +147,17 @@ TEST(ConstraintsTest, AConstraintIsValidatedWhereItIsWritten) {
                   "constraint { kind: SATURATED_TIME axis: Y max: 1 }"),
             "c.textproto: constraint[1].axis = Y: has no thrusters.max_force: its thruster usage "
             "has no limit to measure against");
+  // An axis number the schema does not declare (a config built in code; the text parser refuses
+  // it first) is refused, not used as an index.
+  pb::RunConfig config;
+  pb::Constraint* c = config.add_constraint();
+  c->set_kind(pb::SETTLING_TIME);
+  c->set_max(1);
+  c->set_axis(static_cast<pb::Axis>(77));
+  auto spec77 = ToEpisodeSpec(config, "code");
+  ASSERT_FALSE(spec77.ok());
+  EXPECT_EQ(spec77.status().message(),
+            "code: constraint[0].axis = 77: must be X, Y or PSI (or left out: every axis)");
   // Without an axis, the thruster kinds take the axes that have a limit.
   const sim::EpisodeSpec spec =
       Spec("thrusters { max_force: [1, 0, 1] }\nconstraint { kind: THRUSTER_USAGE max: 1 }");

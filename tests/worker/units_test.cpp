@@ -190,7 +190,10 @@ TEST(UnitsTest, AnSiConfigsOutputsAreInItsOwnUnitsExactly) {
   EXPECT_EQ(u["tau3"], "N*m");
   EXPECT_EQ(u["p1"], "N*s");
   EXPECT_EQ(TrajectoryUnitsJson()["tau1"], "m*g");
-  EXPECT_NE(SummaryToText(summary).find("units       SI"), std::string::npos);
+  const std::string summary_text = SummaryToText(summary);
+  EXPECT_NE(summary_text.find("units       SI"), std::string::npos);
+  // A person reads the text: headings in degrees (the final heading, near 0, says " deg").
+  EXPECT_NE(summary_text.find(" deg\n"), std::string::npos) << summary_text;
 
   // The scaled units' outputs are unchanged: no conversion at all.
   const EpisodeSummary scaled = SimulateWithMetrics(Spec(VesselText(false)));
@@ -239,6 +242,17 @@ TEST(UnitsTest, AnSiConfigGivesItsVesselAndGains) {
             "si.textproto: controller.gains.ki: vessel.units = SI needs it given (the built-in "
             "default is in the paper's scaled units)");
   EXPECT_EQ(error("vessel { units: SCALED }"), "ok");
+  // A surge inertia no vessel has (a mass in grams, or a typo): refused before F leaves the
+  // range of doubles.
+  const std::string gains = " controller { gains { kq: [1, 1, 1] kp: [1, 1, 1] ki: [1, 1, 1] "
+                            "c: [1, 1, 1] } }";
+  EXPECT_NE(error("vessel { units: SI mass: [1e300, 0, 0, 0, 1, 0, 0, 0, 1] damping: [1, 0, 0, 0, "
+                  "1, 0, 0, 0, 1] }" + gains)
+                .find("vessel.mass[0] = 1.0000000000000001e+300: must be in [1e-3, 1e13] kg"),
+            std::string::npos);
+  EXPECT_EQ(error("vessel { units: SI mass: [5e4, 0, 0, 0, 6e4, 0, 0, 0, 1e6] damping: [1, 0, 0, "
+                  "0, 1, 0, 0, 0, 1] }" + gains),
+            "ok");
 }
 
 TEST(UnitsTest, TheSiForceUnitIsThePowerOfTwoNearestTheWeight) {
