@@ -68,9 +68,9 @@ struct Context {
   double ShownModelForce(double v) const {
     return si() ? v * spec->units.force_unit_n * ForceFactor() : v;
   }
-  /// The unit of the report's force axes: kN, kN m for the yaw moment; the model's otherwise.
+  /// The unit of the report's force axes: kN, kN m for the yaw moment; "model units" otherwise.
   std::string ForceUnit(size_t axis) const {
-    if (!si()) return axis < 2 ? "m g" : "m g L";
+    if (!si()) return "model units";
     return axis < 2 ? "kN" : "kN m";
   }
 };
@@ -520,8 +520,7 @@ void TimeHistoryCharts(HtmlPage& page, Context& ctx, const std::vector<EpisodeVi
     o.id = "chart-" + key;
     o.title = caption + " over time";
     o.x.label = "t [s]";
-    o.y.label = "\u03c4" + std::to_string(i + 1) + " [" +
-                (ctx.si() ? ctx.ForceUnit(i) : std::string("model units")) + "]";
+    o.y.label = "\u03c4" + std::to_string(i + 1) + " [" + ctx.ForceUnit(i) + "]";
     o.width = 400;
     o.height = 300;
     const double t_view = CoverPhases(ctx, episodes, EpisodesViewEnd(episodes, PickTau, i));
@@ -662,14 +661,21 @@ void StepMetricsTable(HtmlPage& page, const json& data, const std::vector<Episod
   row("", {"effort \u222b\u03c4\u1d40\u03c4 dt", "/effort", "sig", true});
   // The config's constraints (issue 16): each measure against its max, and the total violation
   // (0 = feasible; Deb's rules rank by it).
+  // (metrics.json is a file a person may have edited: every part is checked before it is read.)
   for (const EpisodeView& e : episodes) {
     if (!e.metrics.is_object() || !e.metrics.contains("constraints")) continue;
-    const json& measures = e.metrics["constraints"]["measures"];
+    const json& constraints = e.metrics.at("constraints");
+    if (!constraints.is_object() || !constraints.contains("measures") ||
+        !constraints.at("measures").is_array()) {
+      continue;
+    }
+    const json& measures = constraints.at("measures");
     for (size_t k = 0; k < measures.size(); ++k) {
       const json& m = measures[k];
-      std::string label = TextAt(m, "kind");
-      if (m.contains("axis")) label += " " + TextAt(m, "axis");
-      label += " \u2264 " + Sig(m.value("max", 0.0));
+      std::string label = TextAt(m, "kind", "?");
+      if (m.is_object() && m.contains("axis")) label += " " + TextAt(m, "axis");
+      const auto max = NumberAt(m, "/max"_json_pointer);
+      label += " \u2264 " + (max ? Sig(*max) : std::string("?"));
       row(k == 0 ? "constraints <span class=\"ref\">binding: within 1 % or over</span>" : "",
           {label, "/constraints/measures/" + std::to_string(k) + "/value", "%.4g", true});
     }

@@ -333,6 +333,15 @@ TEST(SimulateReportTest, ConstraintsAreShownWithTheirMeasures) {
   const std::string html = ReadText(dir + "/out/report.html");
   EXPECT_THAT(html, HasSubstr("thruster_usage x \u2264 0.5"));
   EXPECT_THAT(html, HasSubstr("footprint \u2264 0.2"));
+  // A hand-edited metrics.json with constraints of the wrong shape: the report is still written.
+  json edited = metrics;
+  edited["constraints"] = {{"measures", {1, {{"kind", 2}, {"max", "x"}}, nullptr}}};
+  std::ofstream(dir + "/out/metrics.json") << edited.dump();
+  const CliResult again = RunDptune("report " + dir + "/out");
+  EXPECT_EQ(again.exit_code, 0) << again.err;
+  edited["constraints"] = "none";
+  std::ofstream(dir + "/out/metrics.json") << edited.dump();
+  EXPECT_EQ(RunDptune("report " + dir + "/out").exit_code, 0);
   fs::remove_all(dir);
 }
 
