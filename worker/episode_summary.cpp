@@ -58,31 +58,12 @@ EpisodeSummary SimulateWithMetrics(const sim::EpisodeSpec& spec) {
   }
   const sim::Trajectory& tr = recorded;
   if (tr.t.size() >= 2) {
-    std::array<std::vector<double>, 3> q;
     const double setpoint[3] = {spec.scenario.setpoint[0], spec.scenario.setpoint[1],
                                 spec.scenario.setpoint[2]};
-    double settled_s = 0.0;
-    bool settles = true;
-    for (int axis = 0; axis < 3; ++axis) {
-      q[axis].resize(tr.t.size());
-      for (size_t i = 0; i < tr.t.size(); ++i) q[axis][i] = tr.q[i][axis];
-      sim::StepInfo& s = summary.axes[axis];
-      s = sim::ComputeStepInfo(tr.t, q[axis]);
-      const double min_step = axis < 2 ? sim::kMinStepPosition : sim::kMinStepHeading;
-      summary.step[axis] = std::abs(q[axis].front() - setpoint[axis]) >= min_step;
-      if (!summary.step[axis]) {
-        constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-        s.rise_time_s = s.settling_time_s = s.overshoot_pct = s.undershoot_pct = kNaN;
-      } else if (std::isfinite(s.settling_time_s)) {
-        settled_s = std::max(settled_s, s.settling_time_s);
-      } else {
-        settles = false;
-      }
-    }
-    if (settles && summary.result.status == sim::EpisodeStatus::kOk) {
-      summary.footprint = sim::ComputeFootprint(tr.t, q[0], q[1], q[2], setpoint,
-                                                tr.t.front() + settled_s);
-    }
+    sim::StepResponse response = sim::ComputeStepResponse(tr.t, sim::Positions(tr), setpoint);
+    summary.axes = response.axes;
+    summary.step = response.step;
+    if (summary.result.status == sim::EpisodeStatus::kOk) summary.footprint = response.footprint;
   }
   summary.constraints = MeasureCandidateConstraints(spec);
   return summary;

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "common/config.hpp"
+#include "tests/support/config_text.hpp"
 #include "worker/candidate.hpp"
 #include "worker/episode_summary.hpp"
 #include "worker/sim/gains.hpp"
@@ -23,13 +24,7 @@ scenario { t_final_s: 600 }
 thrusters { max_force: [0.5, 0.5, 0.1] }
 )";
 
-sim::EpisodeSpec Spec(const std::string& text) {
-  auto config = ParseConfigText(text, "c.textproto");
-  EXPECT_TRUE(config.ok()) << config.status().message();
-  auto spec = ToEpisodeSpec(*config, "c.textproto");
-  EXPECT_TRUE(spec.ok()) << spec.status().message();
-  return *spec;
-}
+sim::EpisodeSpec Spec(const std::string& text) { return testing::SpecFromText(text, "c.textproto"); }
 
 TEST(ConstraintsTest, EachMeasureIsWhatTheEpisodesOutputsSay) {
   const sim::EpisodeSpec spec = Spec(std::string(kLimited) + R"(
@@ -124,12 +119,7 @@ TEST(ConstraintsTest, MeasuringChangesNoCostAndOnlyACompleteEpisodeHasAViolation
 }
 
 TEST(ConstraintsTest, AConstraintIsValidatedWhereItIsWritten) {
-  const auto error = [](const std::string& text) {
-    auto config = ParseConfigText(text, "c.textproto");
-    if (!config.ok()) return config.status().message();
-    auto spec = ToEpisodeSpec(*config, "c.textproto");
-    return spec.ok() ? std::string("ok") : spec.status().message();
-  };
+  const auto error = [](const std::string& text) { return testing::SpecProblem(text, "c.textproto"); };
   EXPECT_EQ(error("constraint { max: 1 }"),
             "c.textproto: constraint[0].kind: must be given: THRUSTER_USAGE, SATURATED_TIME, "
             "SETTLING_TIME or FOOTPRINT");

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "common/config.hpp"
+#include "tests/support/config_text.hpp"
 #include "worker/episode_summary.hpp"
 #include "worker/sim/sea_state.hpp"
 
@@ -80,11 +81,7 @@ std::string VesselText(bool si) {
 }
 
 sim::EpisodeSpec Spec(const std::string& text) {
-  auto config = ParseConfigText(text, "units.textproto");
-  EXPECT_TRUE(config.ok()) << config.status().message();
-  auto spec = ToEpisodeSpec(*config, "units.textproto");
-  EXPECT_TRUE(spec.ok()) << spec.status().message();
-  return *spec;
+  return testing::SpecFromText(text, "units.textproto");
 }
 
 TEST(UnitsTest, TheSamePhysicalVesselInScaledAndSiUnitsRunsTheSameEpisode) {
@@ -225,10 +222,7 @@ TEST(UnitsTest, AnEffortBoundIsInTheConfigsUnits) {
 
 TEST(UnitsTest, AnSiConfigGivesItsVesselAndGains) {
   const auto error = [](const std::string& text) {
-    auto config = ParseConfigText(text, "si.textproto");
-    EXPECT_TRUE(config.ok()) << config.status().message();
-    auto spec = ToEpisodeSpec(*config, "si.textproto");
-    return spec.ok() ? std::string("ok") : spec.status().message();
+    return testing::SpecProblem(text, "si.textproto");
   };
   const std::string full = VesselText(true);
   EXPECT_EQ(error(full), "ok");

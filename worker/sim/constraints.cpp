@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 
 #include "worker/sim/episode.hpp"
 #include "worker/sim/metrics.hpp"
@@ -23,24 +24,17 @@ std::vector<ConstraintValue> MeasureConstraints(const EpisodeSpec& spec,
                                                 const EpisodeResult& result) {
   const Trajectory& tr = result.trajectory;
   const double t_final = spec.scenario.t_final_s;
-  std::array<std::vector<double>, 3> q;
-  for (int axis = 0; axis < 3; ++axis) {
-    q[axis].resize(tr.t.size());
-    for (size_t k = 0; k < tr.t.size(); ++k) q[axis][k] = tr.q[k][axis];
-  }
-  // Settling per axis, as the results' step metrics define it (no step: 0; never: t_final).
+  const std::array<std::vector<double>, 3> q = Positions(tr);
+  const double setpoint[3] = {spec.scenario.setpoint[0], spec.scenario.setpoint[1],
+                              spec.scenario.setpoint[2]};
+  // The step response as the results report it; settling per axis: no step 0, never t_final.
+  std::optional<StepResponse> response;
+  if (tr.t.size() >= 2) response = ComputeStepResponse(tr.t, q, setpoint);
   std::array<double, 3> settling{0.0, 0.0, 0.0};
-  bool settles = true;
-  for (int axis = 0; axis < 3 && tr.t.size() >= 2; ++axis) {
-    const double min_step = axis < 2 ? kMinStepPosition : kMinStepHeading;
-    if (std::abs(q[axis].front() - spec.scenario.setpoint[axis]) < min_step) continue;
-    const double s = ComputeStepInfo(tr.t, q[axis]).settling_time_s;
-    if (std::isfinite(s)) {
-      settling[axis] = s;
-    } else {
-      settling[axis] = t_final;
-      settles = false;
-    }
+  for (int axis = 0; axis < 3 && response; ++axis) {
+    if (!response->step[axis]) continue;
+    const double s = response->axes[axis].settling_time_s;
+    settling[axis] = std::isfinite(s) ? s : t_final;
   }
   std::vector<ConstraintValue> out;
   out.reserve(spec.constraints.size());
@@ -59,16 +53,13 @@ std::vector<ConstraintValue> MeasureConstraints(const EpisodeSpec& spec,
       case ConstraintKind::kSettlingTime:
         value = settling[c.axis];
         break;
-      case ConstraintKind::kFootprint: {
-        if (tr.t.empty()) break;
-        const double from = settles ? tr.t.front() + *std::max_element(settling.begin(),
-                                                                       settling.end())
-                                    : 0.5 * t_final;
-        const double setpoint[3] = {spec.scenario.setpoint[0], spec.scenario.setpoint[1],
-                                    spec.scenario.setpoint[2]};
-        value = ComputeFootprint(tr.t, q[0], q[1], q[2], setpoint, from).radius95;
+      case ConstraintKind::kFootprint:
+        if (response && response->footprint) {
+          value = response->footprint->radius95;
+        } else if (!tr.t.empty()) {
+          value = ComputeFootprint(tr.t, q[0], q[1], q[2], setpoint, 0.5 * t_final).radius95;
+        }
         break;
-      }
     }
     out.push_back({value, std::max(0.0, value - c.max) / c.max});
   }

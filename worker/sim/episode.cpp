@@ -20,6 +20,15 @@ const char* ToString(IntegratorKind kind) {
   return "?";
 }
 
+std::array<std::vector<double>, 3> Positions(const Trajectory& trajectory) {
+  std::array<std::vector<double>, 3> q;
+  for (int axis = 0; axis < 3; ++axis) {
+    q[axis].reserve(trajectory.q.size());
+    for (const Vec3& v : trajectory.q) q[axis].push_back(v[axis]);
+  }
+  return q;
+}
+
 double SiForceUnit(double surge_mass_kg) {
   // Precondition: a positive, finite mass (M is positive definite). ilogb/ldexp keep it exact.
   const double weight = surge_mass_kg * kGravity;

@@ -2,6 +2,7 @@
 /// One closed-loop episode as a pure function: RunEpisode(spec, options) -> result.
 /// Same spec gives the same bits. Numerical failure is a status, never an exception.
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <type_traits>
@@ -119,6 +120,9 @@ struct Trajectory {
   /// not by RunEpisode.
   std::vector<Vec3> disturbance;
 };
+
+/// The trajectory's q1, q2, q3 columns (what the step metrics and the footprint take).
+std::array<std::vector<double>, 3> Positions(const Trajectory& trajectory);
 
 /// The most samples a recorded trajectory holds (the paper's 1500 s at 0.01 s is 150,001): a longer
 /// episode is recorded on the coarser grid t_final / (kMaxTrajectorySamples - 1), so memory stays

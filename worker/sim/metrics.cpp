@@ -110,4 +110,27 @@ Footprint ComputeFootprint(std::span<const double> t, std::span<const double> x,
   return f;
 }
 
+StepResponse ComputeStepResponse(std::span<const double> t,
+                                 const std::array<std::vector<double>, 3>& q,
+                                 const double setpoint[3]) {
+  StepResponse r;
+  double settled_s = 0.0;
+  bool settles = true;
+  for (int axis = 0; axis < 3; ++axis) {
+    StepInfo& s = r.axes[axis];
+    s = ComputeStepInfo(t, q[axis]);
+    const double min_step = axis < 2 ? kMinStepPosition : kMinStepHeading;
+    r.step[axis] = std::abs(q[axis].front() - setpoint[axis]) >= min_step;
+    if (!r.step[axis]) {
+      s.rise_time_s = s.settling_time_s = s.overshoot_pct = s.undershoot_pct = kNaN;
+    } else if (std::isfinite(s.settling_time_s)) {
+      settled_s = std::max(settled_s, s.settling_time_s);
+    } else {
+      settles = false;
+    }
+  }
+  if (settles) r.footprint = ComputeFootprint(t, q[0], q[1], q[2], setpoint, t.front() + settled_s);
+  return r;
+}
+
 }  // namespace dptune::sim

@@ -3,8 +3,11 @@
 /// y(t_end) given by the data, 10 %-90 % rise time, 2 % settling band, linear interpolation of
 /// crossings between samples).
 
+#include <array>
 #include <cstdint>
+#include <optional>
 #include <span>
+#include <vector>
 
 namespace dptune::sim {
 
@@ -58,5 +61,20 @@ struct Footprint {
 Footprint ComputeFootprint(std::span<const double> t, std::span<const double> x,
                            std::span<const double> y, std::span<const double> psi,
                            const double setpoint[3], double from_s);
+
+/// A recorded episode's step response, as every output reports it: each axis's step metrics, NaN
+/// for an axis that makes no step (its initial error below kMinStepPosition / kMinStepHeading),
+/// and the footprint from the last stepping axis's settling on (from t0 when none steps); no
+/// footprint when a stepping axis never settles.
+struct StepResponse {
+  std::array<StepInfo, 3> axes;
+  std::array<bool, 3> step{true, true, true};
+  std::optional<Footprint> footprint;
+};
+
+/// Precondition: t and q[0..2] of the same size >= 2.
+StepResponse ComputeStepResponse(std::span<const double> t,
+                                 const std::array<std::vector<double>, 3>& q,
+                                 const double setpoint[3]);
 
 }  // namespace dptune::sim
