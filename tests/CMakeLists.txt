@@ -19,14 +19,22 @@ file(WRITE ${DPTUNE_TEST_PROGRAMS_FILE} "")
 set(DPTUNE_TEST_LABELS_FILE ${CMAKE_BINARY_DIR}/test_labels.cmake)
 file(WRITE ${DPTUNE_TEST_LABELS_FILE} "")
 
+# dptune_add_test(name SOURCES ... [LIBS ...] [LABELS ...] [RUNS_DPTUNE]): RUNS_DPTUNE for the
+# programs that start the dptune binary (DPTUNE_BIN, DPTUNE_SOURCE_DIR, built after it).
 function(dptune_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "RUNS_DPTUNE" "" "SOURCES;LIBS;LABELS" ${ARGN})
   if(NOT ARG_LABELS)
     set(ARG_LABELS unit)
   endif()
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main dptune_warnings)
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} dptune_test_support GTest::gtest_main
+    dptune_warnings)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  if(ARG_RUNS_DPTUNE)
+    target_compile_definitions(${name} PRIVATE DPTUNE_BIN="$<TARGET_FILE:dptune>"
+      DPTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    add_dependencies(${name} dptune)
+  endif()
   list(GET ARG_LABELS 0 first_label)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${first_label})
   file(APPEND ${DPTUNE_TEST_PROGRAMS_FILE} "${name} ${ARG_LABELS}\n")
@@ -41,6 +49,7 @@ function(dptune_add_test name)
   endif()
 endfunction()
 
+add_subdirectory(support)
 add_subdirectory(worker)
 add_subdirectory(common)
 add_subdirectory(coordinator/pso)

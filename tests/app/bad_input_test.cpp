@@ -14,7 +14,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "tests/app/cli_runner.hpp"
+#include "tests/support/cli_runner.hpp"
 
 namespace dptune::testing {
 namespace {

@@ -17,7 +17,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "tests/app/cli_runner.hpp"
+#include "tests/support/cli_runner.hpp"
 
 namespace dptune::testing {
 namespace {

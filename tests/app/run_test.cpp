@@ -14,7 +14,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "tests/app/cli_runner.hpp"
+#include "tests/support/cli_runner.hpp"
 #include "tests/support/sanitized.hpp"
 
 namespace dptune::testing {

@@ -2,11 +2,8 @@
 # security and dds), three "hosts" in network namespaces (label netns), the docker/k8s files
 # (label docker).
 function(dptune_cluster_test name label)
-  dptune_add_test(cluster_${name}_test SOURCES ${name}_test.cpp ../app/cli_runner.cpp
-    LIBS dptune::dds_messages nlohmann_json::nlohmann_json LABELS ${label})
-  target_compile_definitions(cluster_${name}_test PRIVATE DPTUNE_BIN="$<TARGET_FILE:dptune>"
-    DPTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  add_dependencies(cluster_${name}_test dptune)
+  dptune_add_test(cluster_${name}_test SOURCES ${name}_test.cpp
+    LIBS dptune::dds_messages nlohmann_json::nlohmann_json LABELS ${label} RUNS_DPTUNE)
 endfunction()
 
 dptune_cluster_test(security "security;dds")

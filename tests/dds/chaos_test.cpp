@@ -10,7 +10,6 @@
 namespace dptune::testing {
 namespace {
 
-using namespace harness;
 
 class ChaosTest : public DdsProcessTest {};
 
@@ -32,7 +31,7 @@ TEST_F(ChaosTest, RandomWorkerKillsAndACoordinatorKillGiveTheFaultFreeResult) {
   std::mt19937 random(seed);
   std::printf("chaos seed %u\n", seed);
   int next_name = 0;
-  std::vector<std::pair<std::string, Child*>> workers;
+  std::vector<std::pair<std::string, Process*>> workers;
   auto start_worker = [&] {
     const std::string name = "c" + std::to_string(++next_name);
     workers.emplace_back(name, &StartWorker(name));
@@ -40,7 +39,7 @@ TEST_F(ChaosTest, RandomWorkerKillsAndACoordinatorKillGiveTheFaultFreeResult) {
   };
   for (int i = 0; i < 4; ++i) start_worker();
 
-  Child* coordinator = &StartCoordinator(
+  Process* coordinator = &StartCoordinator(
       {"--run-id", run_id, "-c", config, "-o", out, "--min-workers", "4"}, "first");
   ASSERT_TRUE(WaitForIterations(out, 10, *coordinator)) << coordinator->Err();
 

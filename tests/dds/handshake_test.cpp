@@ -30,7 +30,7 @@
 #include "tests/dds/process_harness.hpp"
 #include "tests/support/must.hpp"
 
-namespace dptune::testing::harness {
+namespace dptune::testing {
 namespace {
 
 using ::dptune::testing::Must;
@@ -207,7 +207,7 @@ TEST_F(HandshakeTest, NoTaskGoesToAWorkerThatHasNotConfirmedTheSession) {
   InTestWorker confirming(tag_, "confirming", run_id, /*confirm=*/true);
   StartWorker("real");
   // Two ready workers to start with: "real" and "confirming" (never "silent").
-  Child& coordinator = StartCoordinator({"--run-id", run_id, "-c", config, "-o", out,
+  Process& coordinator = StartCoordinator({"--run-id", run_id, "-c", config, "-o", out,
                                          "--min-workers", "2"},
                                         "handshake");
   ASSERT_EQ(coordinator.Wait(kRunPatience), 0) << coordinator.Err();
@@ -231,4 +231,4 @@ TEST_F(HandshakeTest, NoTaskGoesToAWorkerThatHasNotConfirmedTheSession) {
 }
 
 }  // namespace
-}  // namespace dptune::testing::harness
+}  // namespace dptune::testing

@@ -16,7 +16,6 @@
 namespace dptune::testing {
 namespace {
 
-using namespace harness;
 
 constexpr char kLongOptimizer[] =
     "optimizer { max_iterations: 200 max_stall_iterations: 1000 cache: false }";
@@ -29,8 +28,8 @@ TEST_F(ResumeTest, KillNineOfTheCoordinatorThenResumeGivesTheUninterruptedResult
   const std::string out = Path("dds");
   const std::string run_id = "crash-" + std::to_string(::getpid());
   StartWorker("w1");
-  Child& frozen = StartWorker("w2");
-  Child& first = StartCoordinator(
+  Process& frozen = StartWorker("w2");
+  Process& first = StartCoordinator(
       {"--run-id", run_id, "-c", config, "-o", out, "--min-workers", "2"}, "first");
   ASSERT_TRUE(WaitForIterations(out, 30, first)) << first.Err();
   // w2 freezes holding tasks of the first coordinator (it keeps getting tasks until its slots
@@ -43,7 +42,7 @@ TEST_F(ResumeTest, KillNineOfTheCoordinatorThenResumeGivesTheUninterruptedResult
   ASSERT_LT(checkpointed, 200) << "the run ended before the kill: make it longer";
 
   // Same run id (from the checkpoint), the config of DIR (no -c).
-  Child& second = StartCoordinator({"--resume", out, "--min-workers", "1"}, "second");
+  Process& second = StartCoordinator({"--resume", out, "--min-workers", "1"}, "second");
   ASSERT_TRUE(WaitForIterations(out, checkpointed + 10, second)) << second.Err();
   frozen.Signal(SIGCONT);
   ASSERT_EQ(second.Wait(kRunPatience), 0) << second.Err();
@@ -67,7 +66,7 @@ TEST_F(ResumeTest, KillNineOfAMultiObjectiveCoordinatorThenResumeGivesTheUninter
   const std::string out = Path("dds");
   StartWorker("m1");
   StartWorker("m2");
-  Child& first = StartCoordinator(
+  Process& first = StartCoordinator(
       {"--run-id", "mopso-" + std::to_string(::getpid()), "-c", config, "-o", out,
        "--min-workers", "2"},
       "first");
@@ -79,7 +78,7 @@ TEST_F(ResumeTest, KillNineOfAMultiObjectiveCoordinatorThenResumeGivesTheUninter
   ASSERT_LT(checkpointed, 80) << "the run ended before the kill: make it longer";
   EXPECT_NE(Slurp(out + "/checkpoint.pb").find("mopso {"), std::string::npos);
 
-  Child& second = StartCoordinator({"--resume", out, "--min-workers", "1"}, "second");
+  Process& second = StartCoordinator({"--resume", out, "--min-workers", "1"}, "second");
   ASSERT_EQ(second.Wait(kRunPatience), 0) << second.Err();
   ExpectSameResult(out, twin);
   EXPECT_EQ(Slurp(out + "/pareto.csv"), Slurp(twin + "/pareto.csv"));
@@ -105,11 +104,11 @@ TEST_F(ResumeTest, WorkOfTheKilledCoordinatorIsDroppedNotAccepted) {
   }
   // The reference: an uninterrupted run at the same time, on the same four workers.
   const std::string whole = Path("whole");
-  Child& reference = StartCoordinator({"--run-id", "whole-" + pid, "-c", config, "-o", whole,
+  Process& reference = StartCoordinator({"--run-id", "whole-" + pid, "-c", config, "-o", whole,
                                        "--min-workers", "2"},
                                       "whole");
   const std::string out = Path("dds");
-  Child& first = StartCoordinator(
+  Process& first = StartCoordinator(
       {"--run-id", "stale-" + pid, "-c", config, "-o", out, "--min-workers", "2"}, "first");
   ASSERT_TRUE(WaitForIterations(out, 2, first)) << first.Err();
   // history.csv is written before the checkpoint (by the background writer): on a loaded machine
@@ -119,7 +118,7 @@ TEST_F(ResumeTest, WorkOfTheKilledCoordinatorIsDroppedNotAccepted) {
   EXPECT_EQ(first.Kill9(), 128 + SIGKILL);
   const int checkpointed = CheckpointIterations(out);
   ASSERT_EQ(checkpointed, 2);
-  Child& second = Start({"coordinator", "--resume", out, "--min-workers", "2"}, "second");
+  Process& second = Start({"coordinator", "--resume", out, "--min-workers", "2"}, "second");
   ASSERT_EQ(second.Wait(kRunPatience), 0) << second.Err();
   ASSERT_EQ(reference.Wait(kRunPatience), 0) << reference.Err();
   ExpectSameResult(out, whole);
@@ -156,7 +155,7 @@ TEST_F(ResumeTest, ForeignCorruptOrTruncatedCheckpointIsRefusedAndLeavesTheDirec
   const std::string run_id = "refuse-" + std::to_string(::getpid());
   StartWorker("r1");
   StartWorker("r2");
-  Child& first = StartCoordinator(
+  Process& first = StartCoordinator(
       {"--run-id", run_id, "-c", config, "-o", out, "--min-workers", "2"}, "first");
   ASSERT_TRUE(WaitForIterations(out, 15, first)) << first.Err();
   EXPECT_EQ(first.Kill9(), 128 + SIGKILL);
@@ -231,7 +230,7 @@ TEST_F(ResumeTest, ForeignCorruptOrTruncatedCheckpointIsRefusedAndLeavesTheDirec
 
   // The real checkpoint back: the run resumes and ends as if never stopped.
   std::ofstream(out + "/checkpoint.pb", std::ios::trunc) << checkpoint;
-  Child& second = StartCoordinator({"--resume", out, "--min-workers", "2"}, "second");
+  Process& second = StartCoordinator({"--resume", out, "--min-workers", "2"}, "second");
   ASSERT_EQ(second.Wait(kRunPatience), 0) << second.Err();
   ExpectSameResult(out, twin);
 }
@@ -242,7 +241,7 @@ TEST_F(ResumeTest, SigintWritesCheckpointPartialBestAndReportThenResumes) {
   const std::string out = Path("dds");
   StartWorker("i1");
   StartWorker("i2");
-  Child& coordinator = StartCoordinator(
+  Process& coordinator = StartCoordinator(
       {"--run-id", "sigint-" + std::to_string(::getpid()), "-c", config, "-o", out,
        "--min-workers", "2"},
       "first");
@@ -262,7 +261,7 @@ TEST_F(ResumeTest, SigintWritesCheckpointPartialBestAndReportThenResumes) {
   EXPECT_TRUE(fs::exists(out + "/dds_stats.json"));
   EXPECT_FALSE(fs::exists(out + "/metrics.json")) << "final metrics belong to a finished run";
 
-  Child& resumed = StartCoordinator({"--resume", out, "--min-workers", "2"}, "second");
+  Process& resumed = StartCoordinator({"--resume", out, "--min-workers", "2"}, "second");
   ASSERT_EQ(resumed.Wait(kRunPatience), 0) << resumed.Err();
   ExpectSameResult(out, twin);
   EXPECT_TRUE(fs::exists(out + "/metrics.json"));
@@ -272,8 +271,8 @@ TEST_F(ResumeTest, SigtermWhileNoWorkerIsLeftKeepsTheLastCheckpointAndWritesPart
   const std::string config = ConfigWith(kLongOptimizer, "long");
   const std::string twin = InProcessTwin(config, "long");
   const std::string out = Path("dds");
-  Child& only = StartWorker("t1");
-  Child& coordinator = StartCoordinator(
+  Process& only = StartWorker("t1");
+  Process& coordinator = StartCoordinator(
       {"--run-id", "sigterm-" + std::to_string(::getpid()), "-c", config, "-o", out,
        "--min-workers", "1"},
       "first");
@@ -296,7 +295,7 @@ TEST_F(ResumeTest, SigtermWhileNoWorkerIsLeftKeepsTheLastCheckpointAndWritesPart
   EXPECT_TRUE(fs::exists(out + "/report.html"));
 
   StartWorker("t2");
-  Child& resumed = StartCoordinator({"--resume", out, "--min-workers", "1"}, "second");
+  Process& resumed = StartCoordinator({"--resume", out, "--min-workers", "1"}, "second");
   ASSERT_EQ(resumed.Wait(kRunPatience), 0) << resumed.Err();
   ExpectSameResult(out, twin);
 }

@@ -7,7 +7,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "tests/app/cli_runner.hpp"
+#include "tests/support/cli_runner.hpp"
+#include "tests/support/process.hpp"
 
 namespace dptune::testing {
 namespace {
@@ -25,13 +26,6 @@ search { name: "kq1" lower: 0.5 upper: 10 }
 search { name: "kq3" lower: 0.5 upper: 10 }
 optimizer { swarm_size: 12 max_iterations: 6 seed: 4 }
 )";
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // evaluations.csv without the cached and worker columns (who ran what differs).
 std::string Core(const std::string& path) {

@@ -40,7 +40,7 @@
 #include "common/dds/topic.hpp"
 #include "common/dds/waitset.hpp"
 #include "common/dds/writer.hpp"
-#include "tests/app/cli_runner.hpp"
+#include "tests/support/cli_runner.hpp"
 #include "tests/dds/process_harness.hpp"
 #include "tests/support/sanitized.hpp"
 
@@ -48,25 +48,13 @@ namespace dptune::testing {
 namespace {
 
 using namespace std::chrono_literals;
-using Clock = std::chrono::steady_clock;
 namespace fs = std::filesystem;
-
-using harness::kRunPatience;  // a generous bound for a whole run (longer under sanitizers)
-
-using harness::Child;
-using harness::ExpectSameResult;
-using harness::IterationsDone;
-using harness::ReadJson;
-using harness::Slurp;
-using harness::TestName;
-using harness::WaitForIterations;
-using harness::WorkersInEvaluations;
 
 class DdsServiceTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = FreshDir("dds-" + TestName());
-    tag_ = "dptune-dds-test-" + std::to_string(::getpid()) + "-" + TestName();
+    dir_ = FreshDir("dds-" + CurrentTestName());
+    tag_ = "dptune-dds-test-" + std::to_string(::getpid()) + "-" + CurrentTestName();
     ::setenv("CYCLONEDDS_URI", dds::LoopbackConfigXml(tag_).c_str(), 1);
   }
   void TearDown() override {
@@ -93,17 +81,17 @@ class DdsServiceTest : public ::testing::Test {
     return path;
   }
 
-  Child& Start(const std::vector<std::string>& args, const std::string& log) {
-    children_.push_back(std::make_unique<Child>(args, Path(log)));
+  Process& Start(const std::vector<std::string>& args, const std::string& log) {
+    children_.push_back(std::make_unique<Process>(DptuneArgv(args), Path(log)));
     EXPECT_GT(children_.back()->pid(), 0);
     return *children_.back();
   }
-  Child& StartWorker(const std::string& name, int threads = 1, int slots = 2) {
+  Process& StartWorker(const std::string& name, int threads = 1, int slots = 2) {
     return Start({"worker", "--threads", std::to_string(threads), "--slots", std::to_string(slots),
                   "--name", name},
                  "worker-" + name);
   }
-  Child& StartCoordinator(const std::string& run_id, const std::string& config,
+  Process& StartCoordinator(const std::string& run_id, const std::string& config,
                           const std::string& out, int min_workers,
                           const std::vector<std::string>& extra = {}, bool quiet = true) {
     std::vector<std::string> args = {"coordinator", "--run-id", run_id, "-o", out,
@@ -129,7 +117,7 @@ class DdsServiceTest : public ::testing::Test {
     return out;
   }
 
-  std::vector<std::unique_ptr<Child>> children_;
+  std::vector<std::unique_ptr<Process>> children_;
   std::string dir_;
   std::string tag_;
 };
@@ -138,7 +126,7 @@ TEST_F(DdsServiceTest, PaperRunOnThreeWorkersMatchesInProcessBitForBit) {
   const std::string twin = InProcessTwin("", "", "paper");
   for (const char* name : {"a", "b", "c"}) StartWorker(name);
   const std::string out = Path("dds");
-  Child& coordinator = StartCoordinator("paper-" + std::to_string(::getpid()), "", out, 3);
+  Process& coordinator = StartCoordinator("paper-" + std::to_string(::getpid()), "", out, 3);
   ASSERT_EQ(coordinator.Wait(kRunPatience), 0) << coordinator.Err();
   ExpectSameResult(out, twin);
   // Cached rows name the worker that simulated the candidate first.
@@ -178,8 +166,8 @@ TEST_F(DdsServiceTest, ARunIsWatchableFromAnotherShellAndAPrivateOneIsNot) {
   const std::string pid = std::to_string(::getpid());
   const std::string open_id = "watch-" + pid, private_id = "hidden-" + pid;
   const std::string out = Path("open"), hidden = Path("hidden");
-  Child& open = Start({"run", "-w", "1", "-c", config, "--run-id", open_id, "-o", out}, "open");
-  Child& closed = Start({"run", "-w", "1", "--private", "-c", config, "--run-id", private_id,
+  Process& open = Start({"run", "-w", "1", "-c", config, "--run-id", open_id, "-o", out}, "open");
+  Process& closed = Start({"run", "-w", "1", "--private", "-c", config, "--run-id", private_id,
                          "-o", hidden},
                         "hidden");
   ASSERT_TRUE(WaitForIterations(out, 2, open)) << open.Err();
@@ -190,7 +178,7 @@ TEST_F(DdsServiceTest, ARunIsWatchableFromAnotherShellAndAPrivateOneIsNot) {
   const CliResult best_hidden = RunDptune("best --timeout 1 --run-id " + private_id);
   ::setenv("CYCLONEDDS_URI", dds::LoopbackConfigXml(tag_).c_str(), 1);
   // A coordinator that waits for workers has no best yet: "n/a", not "inf" (issue 13, item 2).
-  Child& waiting = StartCoordinator("waiting-" + pid, "", Path("waiting"), 3);
+  Process& waiting = StartCoordinator("waiting-" + pid, "", Path("waiting"), 3);
   std::string waiting_text;
   for (int i = 0; i < 50 && waiting_text.find("waiting-" + pid) == std::string::npos; ++i) {
     waiting_text = RunDptune("status --timeout 1").out;
@@ -261,9 +249,9 @@ TEST_F(DdsServiceTest, KillNineOfAWorkerHoldingTasksLosesNothing) {
   const std::string twin = InProcessTwin(config, "", "slow");
   const std::string out = Path("dds");
   StartWorker("k1");
-  Child& victim = StartWorker("k2");
+  Process& victim = StartWorker("k2");
   StartWorker("k3");
-  Child& coordinator = StartCoordinator("kill-" + std::to_string(::getpid()), config, out, 3);
+  Process& coordinator = StartCoordinator("kill-" + std::to_string(::getpid()), config, out, 3);
   ASSERT_TRUE(WaitForIterations(out, iterations * 3 / 8, coordinator)) << coordinator.Err();
   // SIGSTOP first: the coordinator keeps assigning to the frozen worker until its slots are
   // full, so the SIGKILL certainly hits a worker with tasks in hand, mid-iteration.
@@ -291,8 +279,8 @@ TEST_F(DdsServiceTest, AWorkerRestartedUnderItsNameGetsItsLostTasksReissuedAtOnc
   const std::string twin = InProcessTwin(config, "", "slow");
   const std::string out = Path("dds");
   StartWorker("r1");
-  Child& victim = StartWorker("r2");
-  Child& coordinator = StartCoordinator("restart-" + std::to_string(::getpid()), config, out, 2);
+  Process& victim = StartWorker("r2");
+  Process& coordinator = StartCoordinator("restart-" + std::to_string(::getpid()), config, out, 2);
   ASSERT_TRUE(WaitForIterations(out, 20, coordinator)) << coordinator.Err();
   victim.Signal(SIGSTOP);  // its slots fill with tasks it will never answer
   std::this_thread::sleep_for(200ms);
@@ -314,8 +302,8 @@ TEST_F(DdsServiceTest, LateJoinerGetsWorkSigtermLeavesCleanlyBestAndStatusAnswer
   const std::string twin = InProcessTwin(config, "", "slow");
   const std::string out = Path("dds");
   const std::string run_id = "late-" + std::to_string(::getpid());
-  Child& early = StartWorker("early");
-  Child& coordinator = StartCoordinator(run_id, config, out, 1);
+  Process& early = StartWorker("early");
+  Process& coordinator = StartCoordinator(run_id, config, out, 1);
   ASSERT_TRUE(WaitForIterations(out, 20, coordinator)) << coordinator.Err();
   StartWorker("late");  // joins a running run: gets the RunSpec (transient-local) and tasks
   ASSERT_TRUE(WaitForIterations(out, 60, coordinator)) << coordinator.Err();
@@ -365,8 +353,8 @@ TEST_F(DdsServiceTest, TwoConcurrentRunsOnOneDomainDoNotCrosstalk) {
   StartWorker("s2");
   const std::string out3 = Path("dds3"), out4 = Path("dds4");
   const std::string pid = std::to_string(::getpid());
-  Child& c3 = StartCoordinator("twin3-" + pid, config, out3, 2, {"--seed", "3"});
-  Child& c4 = StartCoordinator("twin4-" + pid, config, out4, 2, {"--seed", "4"});
+  Process& c3 = StartCoordinator("twin3-" + pid, config, out3, 2, {"--seed", "3"});
+  Process& c4 = StartCoordinator("twin4-" + pid, config, out4, 2, {"--seed", "4"});
   ASSERT_TRUE(WaitForIterations(out3, 2, c3)) << c3.Err();
   ASSERT_TRUE(WaitForIterations(out4, 2, c4)) << c4.Err();
   EXPECT_LT(IterationsDone(out3), 80) << "the runs overlap";
@@ -497,7 +485,7 @@ TEST_F(DdsServiceTest, RogueResultsNeverReachTheSwarm) {
   const std::string run_id = "rogue-" + std::to_string(::getpid());
   StartWorker("r1");
   StartWorker("r2");
-  Child& coordinator = StartCoordinator(run_id, config, out, 2, {}, /*quiet=*/false);
+  Process& coordinator = StartCoordinator(run_id, config, out, 2, {}, /*quiet=*/false);
   ASSERT_TRUE(WaitForIterations(out, 3, coordinator)) << coordinator.Err();
   int64_t sent = 0;
   {
@@ -542,10 +530,10 @@ TEST_F(DdsServiceTest, ASecondCoordinatorOfALiveRunIdIsRefusedAndAWithdrawnSpecI
   const std::string run_id = "claim-" + std::to_string(::getpid());
   StartWorker("c1");
   const std::string out = Path("dds");
-  Child& first = StartCoordinator(run_id, config, out, 1);
+  Process& first = StartCoordinator(run_id, config, out, 1);
   ASSERT_TRUE(WaitForIterations(out, 2, first)) << first.Err();
 
-  Child& second = StartCoordinator(run_id, config, Path("second"), 1);
+  Process& second = StartCoordinator(run_id, config, Path("second"), 1);
   EXPECT_EQ(second.Wait(30s), 2) << second.Err();
   EXPECT_NE(second.Err().find("run " + run_id + " is live on DDS domain 0: its coordinator is pid " +
                               std::to_string(first.pid()) + " on host "),

@@ -12,7 +12,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "tests/app/cli_runner.hpp"
+#include "tests/support/cli_runner.hpp"
 #include "tests/report/png_image.hpp"
 #include "tests/report/report_reader.hpp"
 #include "tests/support/skip.hpp"

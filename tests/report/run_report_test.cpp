@@ -13,7 +13,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "tests/app/cli_runner.hpp"
+#include "tests/support/cli_runner.hpp"
 #include "tests/report/report_reader.hpp"
 
 namespace dptune::testing {

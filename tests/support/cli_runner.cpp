@@ -1,4 +1,4 @@
-#include "tests/app/cli_runner.hpp"
+#include "tests/support/cli_runner.hpp"
 
 #include <sys/wait.h>
 #include <unistd.h>
