@@ -27,8 +27,15 @@ function(dptune_add_test name)
     set(ARG_LABELS unit)
   endif()
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE ${ARG_LIBS} dptune_test_support GTest::gtest_main
-    dptune_warnings)
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} dptune_test_support dptune_test_pch_deps
+    GTest::gtest_main dptune_warnings)
+  target_precompile_headers(${name} REUSE_FROM dptune_test_pch)
+  # GCC 12 at -O3 reports -Warray-bounds / -Wstringop-overflow inside libstdc++'s std::string
+  # copies that cannot happen (GCC bug 105329); with the precompiled header its inlining reaches
+  # them in a few test bodies. Tests only: the product's code keeps both warnings.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(${name} PRIVATE -Wno-array-bounds -Wno-stringop-overflow)
+  endif()
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   if(ARG_RUNS_DPTUNE)
     target_compile_definitions(${name} PRIVATE DPTUNE_BIN="$<TARGET_FILE:dptune>"
