@@ -20,7 +20,7 @@ if(DPTUNE_WITH_DDS)
 else()
   target_sources(dptune PRIVATE dds_stub.cpp)
 endif()
-target_link_libraries(dptune PRIVATE dptune::coordinator dptune::episode dptune::common
+target_link_libraries(dptune PRIVATE dptune::coordinator dptune::episode dptune::config
   CLI11::CLI11 dptune_warnings)
 target_include_directories(dptune PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(dptune PRIVATE dptune::report)

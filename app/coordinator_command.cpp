@@ -22,8 +22,8 @@
 #include "coordinator/dds_evaluator.hpp"
 #include "coordinator/pso/swarm.hpp"
 #include "coordinator/pso/swarm_state_proto.hpp"
-#include "coordinator/report/progress.hpp"
-#include "coordinator/report/run_report.hpp"
+#include "coordinator/progress.hpp"
+#include "report/run_report.hpp"
 #include "coordinator/run_status_publisher.hpp"
 #include "coordinator/tuning_run.hpp"
 
@@ -205,11 +205,11 @@ int RunCoordinator(const CoordinatorParams& params) {
   if (!publisher.ok()) return Fail(publisher.status());
   if (Status s = (*publisher)->PublishStarting(); !s.ok()) return Fail(s);
 
-  report::TerminalProgressOptions progress_options;
+  TerminalProgressOptions progress_options;
   progress_options.quiet = o.quiet;
   progress_options.workers_label = "workers";
   progress_options.workers_alive = [&] { return dds_evaluator.workers_alive(); };
-  report::TerminalProgress progress(progress_options);
+  TerminalProgress progress(progress_options);
   DdsStatsFile stats_file(options->output_dir, dds_evaluator, options->resume);
   ObserverList observers;
   observers.Add(&progress);
@@ -255,7 +255,7 @@ int RunCoordinator(const CoordinatorParams& params) {
       partial.final_metrics = false;
       auto written = RunTuning(*setup, dds_evaluator, partial, nullptr);
       if (written.ok()) {
-        (void)report::WriteRunReport(options->output_dir);
+        (void)report::WriteReport(options->output_dir);
         spdlog::warn("run {}: interrupted at iteration {}; partial results in {} (resume with "
                      "dptune coordinator --resume {})",
                      options->run_id, written->iterations, options->output_dir,
@@ -276,7 +276,7 @@ int RunCoordinator(const CoordinatorParams& params) {
     spdlog::warn("run {}: RunStatus: {}", options->run_id, s.message());
   }
   // As in process: the results are complete without the report, so a failure is a warning.
-  const Status report_status = report::WriteRunReport(options->output_dir);
+  const Status report_status = report::WriteReport(options->output_dir);
   if (!report_status.ok()) {
     spdlog::warn("run {}: report.html not written: {}", result->run_id, report_status.message());
   }

@@ -4,7 +4,7 @@
 #include <string>
 
 #include "app/commands.hpp"
-#include "coordinator/report/run_report.hpp"
+#include "report/run_report.hpp"
 
 namespace dptune::app {
 namespace {

@@ -9,8 +9,8 @@
 #include "app/run_common.hpp"
 #include "common/logging.hpp"
 #include "coordinator/local_evaluator.hpp"
-#include "coordinator/report/progress.hpp"
-#include "coordinator/report/run_report.hpp"
+#include "coordinator/progress.hpp"
+#include "report/run_report.hpp"
 #include "coordinator/tuning_run.hpp"
 
 namespace dptune::app {
@@ -25,11 +25,11 @@ int RunInProcess(const RunCommandOptions& o) {
   auto options = MakeTuningRunOptions(o);
   if (!options.ok()) return Fail(options.status());
   LocalEvaluator local(setup->ScenarioEpisodes(), setup->names, threads);
-  report::TerminalProgressOptions progress_options;
+  TerminalProgressOptions progress_options;
   progress_options.quiet = o.quiet;
   progress_options.workers_label = "threads";
   progress_options.workers = threads;
-  report::TerminalProgress progress(progress_options);
+  TerminalProgress progress(progress_options);
   InstallStopSignalHandlers();
   // A resumed run learns its id from the checkpoint (RunTuning logs it with "resuming").
   spdlog::info("run {}: {} on {} ({} gains, swarm {}), results in {}",
@@ -41,7 +41,7 @@ int RunInProcess(const RunCommandOptions& o) {
   if (!result.ok()) return Fail(result.status());
   // The run's results are complete without the report: a report that cannot be written is a
   // warning, not a failed run.
-  const Status report_status = report::WriteRunReport(options->output_dir);
+  const Status report_status = report::WriteReport(options->output_dir);
   if (!report_status.ok()) {
     spdlog::warn("run {}: report.html not written: {}", result->run_id, report_status.message());
   }

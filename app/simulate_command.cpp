@@ -9,10 +9,10 @@
 #include <google/protobuf/text_format.h>
 
 #include "app/commands.hpp"
-#include "common/config.hpp"
+#include "config/config.hpp"
 #include "common/files.hpp"
 #include "common/logging.hpp"
-#include "coordinator/report/run_report.hpp"
+#include "report/run_report.hpp"
 #include "coordinator/scoring.hpp"
 #include "worker/episode_summary.hpp"
 #include "worker/sim/gains.hpp"

@@ -16,7 +16,7 @@
 #include "common/dds/messages/worker_status.hpp"
 #include "common/dds/qos.hpp"
 #include "common/dds/waitset.hpp"
-#include "coordinator/report/progress.hpp"
+#include "coordinator/progress.hpp"
 
 namespace dptune::app {
 namespace {
@@ -167,8 +167,8 @@ int RunStatusCommand(const StatusCommandOptions& o) {
     }
     std::printf("  %-24s %13s %14s %-11s %9s %11.0f %9.0f %10s %7u\n", r.run_id.c_str(), iteration,
                 best, std::string(messages::ToString(r.state)).c_str(),
-                report::FormatDuration(r.elapsed_s).c_str(), v.simulated_per_s, v.cache_hits_per_s,
-                v.eta_s ? ("\u2264 " + report::FormatDuration(*v.eta_s)).c_str() : "-", r.workers_alive);
+                FormatDuration(r.elapsed_s).c_str(), v.simulated_per_s, v.cache_hits_per_s,
+                v.eta_s ? ("\u2264 " + FormatDuration(*v.eta_s)).c_str() : "-", r.workers_alive);
     if (!v.gains.empty()) std::printf("    best gains: %s\n", v.gains.c_str());
     std::printf("    %llu candidate evaluations, %llu episodes (%llu from the cache, %llu "
                 "simulated); results in %s (coordinator pid %d on %s)\n",

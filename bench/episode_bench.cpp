@@ -5,7 +5,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "common/config.hpp"
+#include "config/config.hpp"
 #include "worker/sim/episode.hpp"
 
 namespace {

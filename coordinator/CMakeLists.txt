@@ -1,12 +1,13 @@
 add_subdirectory(pso)
 
-# The tuning run: evaluators (in-process, cache), the run loop, checkpoints, results.
+# The tuning run: evaluators (in-process, cache), the run loop, checkpoints, results, the live
+# progress line.
 add_library(dptune_coordinator STATIC
   run_setup.cpp objectives.cpp scoring.cpp local_evaluator.cpp caching_evaluator.cpp tuning_run.cpp
-  checkpoint_file.cpp gain_sets.cpp)
+  checkpoint_file.cpp gain_sets.cpp progress.cpp)
 target_include_directories(dptune_coordinator PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dptune_coordinator
-  PUBLIC dptune::pso dptune::episode dptune::common dptune::checkpoint_proto Threads::Threads
+  PUBLIC dptune::pso dptune::episode dptune::config dptune::checkpoint_proto Threads::Threads
   PRIVATE dptune_warnings)
 add_library(dptune::coordinator ALIAS dptune_coordinator)
 dptune_fuzz_instrument(dptune_coordinator)  # config_fuzz (run set-up), checkpoint_fuzz (loader)
@@ -22,4 +23,3 @@ if(DPTUNE_WITH_DDS)
     PRIVATE nlohmann_json::nlohmann_json dptune_warnings)
   add_library(dptune::dds_coordinator ALIAS dptune_dds_coordinator)
 endif()
-add_subdirectory(report)

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "common/config.hpp"
+#include "config/config.hpp"
 #include "coordinator/objectives.hpp"
 #include "coordinator/pso/islands.hpp"
 #include "coordinator/pso/options.hpp"

@@ -6,7 +6,7 @@ set_target_properties(dptune_python PROPERTIES
   OUTPUT_NAME _dptune
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/dptune)
 target_link_libraries(dptune_python PRIVATE dptune::coordinator dptune::report dptune::episode
-  dptune::common dptune_warnings)
+  dptune::config dptune_warnings)
 target_include_directories(dptune_python PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(dptune_python PRIVATE DPTUNE_VERSION="${PROJECT_VERSION}")
 # The package's Python half, copied at every build (a configure-time copy would go stale).

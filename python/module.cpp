@@ -19,13 +19,13 @@
 #include <google/protobuf/text_format.h>
 #include <nlohmann/json.hpp>
 
-#include "common/config.hpp"
+#include "config/config.hpp"
 #include "common/files.hpp"
 #include "common/logging.hpp"
 #include "common/run_id.hpp"
 #include "coordinator/gain_sets.hpp"
 #include "coordinator/local_evaluator.hpp"
-#include "coordinator/report/run_report.hpp"
+#include "report/run_report.hpp"
 #include "coordinator/scoring.hpp"
 #include "coordinator/tuning_run.hpp"
 #include "worker/episode_summary.hpp"
@@ -310,7 +310,7 @@ py::object Run(const Config& config, std::optional<uint64_t> seed, std::optional
     py::gil_scoped_release release;
     LocalEvaluator evaluator(setup.ScenarioEpisodes(), setup.names, n);
     run = RunTuning(setup, evaluator, options, &observer);
-    if (run->ok()) report_status = report::WriteRunReport(options.output_dir);
+    if (run->ok()) report_status = report::WriteReport(options.output_dir);
   }
   const TuningResult result = Take(std::move(*run));
   if (!report_status.ok()) {

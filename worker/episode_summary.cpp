@@ -30,12 +30,6 @@ nlohmann::json NumberOrNull(double v) {
   return v;
 }
 
-std::string ControllerLabel(sim::ControllerKind kind) {
-  return kind == sim::ControllerKind::kOriginal
-             ? "original (reconstruction of ref. [27], see docs/controllers.md)"
-             : "modified (dynamic IDA-PBC, paper Eq. 10)";
-}
-
 EpisodeSummary SimulateWithMetrics(const sim::EpisodeSpec& spec) {
   EpisodeSummary summary;
   summary.spec = spec;
@@ -166,7 +160,7 @@ nlohmann::json SummaryToJson(const EpisodeSummary& summary) {
         {"measures", ConstraintsToJson(spec.constraints, summary.constraints)}};
   }
   j["controller"] = sim::ToString(spec.controller.kind);
-  j["controller_note"] = ControllerLabel(spec.controller.kind);
+  j["controller_note"] = sim::ControllerTitle(spec.controller.kind, true);
   nlohmann::json gains;
   for (std::string_view name : sim::kGainNames) {
     gains[std::string(name)] = *sim::GetGain(spec.controller.gains, name);
@@ -182,7 +176,7 @@ nlohmann::json SummaryToJson(const EpisodeSummary& summary) {
 std::string SummaryToText(const EpisodeSummary& summary) {
   const sim::EpisodeResult& r = summary.result;
   std::ostringstream out;
-  out << "controller  " << ControllerLabel(summary.spec.controller.kind) << "\n";
+  out << "controller  " << sim::ControllerTitle(summary.spec.controller.kind, true) << "\n";
   const sim::ControllerGains& g = summary.spec.controller.gains;
   out << "gains       K_q = diag(" << g.kq.x() << ", " << g.kq.y() << ", " << g.kq.z()
       << ")  K_p = diag(" << g.kp.x() << ", " << g.kp.y() << ", " << g.kp.z() << ")  K_I = diag("

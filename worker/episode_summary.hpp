@@ -75,7 +75,4 @@ nlohmann::json UnitsJson(const sim::UnitSystem& units);
 /// Every `every`-th sample of `in` (the first included), every column; every >= 1.
 sim::Trajectory EverySample(const sim::Trajectory& in, size_t every);
 
-/// The controller's display name; the original controller is marked as a reconstruction.
-std::string ControllerLabel(sim::ControllerKind kind);
-
 }  // namespace dptune

@@ -26,3 +26,5 @@ if(DPTUNE_WITH_DDS)
     LIBS dptune::dds_coordinator LABELS dds threads)
 endif()
 dptune_add_test(coordinator_gain_sets_test SOURCES gain_sets_test.cpp LIBS dptune::coordinator)
+dptune_add_test(coordinator_progress_test SOURCES progress_test.cpp
+  LIBS dptune::coordinator GTest::gmock)

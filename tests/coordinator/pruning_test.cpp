@@ -14,7 +14,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "common/config.hpp"
+#include "config/config.hpp"
 #include "coordinator/local_evaluator.hpp"
 #include "coordinator/tuning_run.hpp"
 #include "tests/coordinator/stop_after.hpp"

@@ -12,7 +12,7 @@
 #include <string>
 #include <thread>
 
-#include "common/config.hpp"
+#include "config/config.hpp"
 #include "common/dds/config.hpp"
 #include "common/dds/messages/run_status.hpp"
 #include "common/dds/qos.hpp"

@@ -42,6 +42,7 @@
 #include "common/dds/writer.hpp"
 #include "tests/support/cli_runner.hpp"
 #include "tests/dds/process_harness.hpp"
+#include "tests/support/must.hpp"
 #include "tests/support/sanitized.hpp"
 
 namespace dptune::testing {
@@ -403,15 +404,6 @@ class Rogue {
   int64_t sent() const { return sent_; }
 
  private:
-  template <typename T>
-  static T Must(Expected<T> e) {
-    if (!e.ok()) {
-      ADD_FAILURE() << e.status().message();
-      std::abort();
-    }
-    return std::move(e).value();
-  }
-
   /// A result for every job of t, each entry `entry` changes; the header from the arguments.
   template <typename F>
   void Send(const messages::TaskMessage& t, const std::string& run_id, uint64_t task_id,

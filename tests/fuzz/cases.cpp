@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "common/config.hpp"
+#include "config/config.hpp"
 #include "common/dds/messages/limits.hpp"
 #include "common/dds/messages/result.hpp"
 #include "common/dds/messages/task.hpp"

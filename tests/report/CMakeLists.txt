@@ -1,4 +1,4 @@
-# The results report: chart writer, CSV reader, progress line (unit tests); report.html from real
+# The results report: chart writer, CSV reader (unit tests); report.html from real
 # runs and simulations (the dptune binary); a headless Chromium loading it (label "browser").
 # The report tests' readers of the files the report writes (an XML DOM, report.html's parts).
 add_library(dptune_report_test_support STATIC xml_dom.cpp report_reader.cpp)
@@ -8,7 +8,6 @@ target_link_libraries(dptune_report_test_support PUBLIC dptune_test_support
 dptune_add_test(report_svg_chart_test SOURCES svg_chart_test.cpp
   LIBS dptune::report dptune_report_test_support GTest::gmock)
 dptune_add_test(report_csv_table_test SOURCES csv_table_test.cpp LIBS dptune::report GTest::gmock)
-dptune_add_test(report_progress_test SOURCES progress_test.cpp LIBS dptune::report GTest::gmock)
 
 dptune_add_test(report_run_report_test
   SOURCES run_report_test.cpp

@@ -1,6 +1,6 @@
 // report.html as `run`, `simulate` and `report` write it: the numbers are the files' numbers, the
 // document is well-formed and self-contained, missing files are reported in place.
-#include "coordinator/report/run_report.hpp"
+#include "report/run_report.hpp"
 
 #include <algorithm>
 #include <cstdio>

@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "common/config.hpp"
+#include "config/config.hpp"
 #include "tests/support/must.hpp"
 
 namespace dptune::testing {

@@ -1,6 +1,7 @@
 #pragma once
-/// Must(expected): the value, or a test failure naming the status and an abort (for set-up steps
-/// a test cannot go on without, e.g. creating DDS entities).
+/// Must(expected[, what]): the value, or a test failure naming `what` (e.g. the expression) and the
+/// status, and an abort (for set-up steps a test cannot go on without, e.g. creating DDS
+/// entities).
 
 #include <gtest/gtest.h>
 
@@ -12,9 +13,9 @@
 namespace dptune::testing {
 
 template <typename T>
-T Must(Expected<T> e) {
+T Must(Expected<T> e, const char* what = nullptr) {
   if (!e.ok()) {
-    ADD_FAILURE() << e.status().message();
+    ADD_FAILURE() << (what ? what : "Must") << ": " << e.status().message();
     std::abort();
   }
   return std::move(e).value();

@@ -7,7 +7,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "common/config.hpp"
+#include "config/config.hpp"
 #include "tests/support/config_text.hpp"
 #include "worker/candidate.hpp"
 #include "worker/episode_summary.hpp"

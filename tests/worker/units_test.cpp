@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "common/config.hpp"
+#include "config/config.hpp"
 #include "tests/support/config_text.hpp"
 #include "worker/episode_summary.hpp"
 #include "worker/sim/sea_state.hpp"

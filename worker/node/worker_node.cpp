@@ -12,7 +12,7 @@
 #include <utility>
 #include <vector>
 
-#include "common/config.hpp"
+#include "config/config.hpp"
 #include "common/dds/messages/legacy.hpp"
 #include "common/dds/messages/limits.hpp"
 #include "common/dds/messages/result.hpp"

@@ -14,6 +14,24 @@ const char* ToString(ControllerKind kind) {
   return "?";
 }
 
+std::optional<ControllerKind> ControllerKindNamed(std::string_view name) {
+  for (ControllerKind kind : {ControllerKind::kModified, ControllerKind::kOriginal}) {
+    if (name == ToString(kind)) return kind;
+  }
+  return std::nullopt;
+}
+
+std::string ControllerDescription(ControllerKind kind, bool with_source) {
+  if (kind == ControllerKind::kOriginal) {
+    return with_source ? "reconstruction of ref. [27], see docs/controllers.md" : "reconstruction";
+  }
+  return with_source ? "dynamic IDA-PBC, paper Eq. 10" : "dynamic IDA-PBC";
+}
+
+std::string ControllerTitle(ControllerKind kind, bool with_source) {
+  return std::string(ToString(kind)) + " (" + ControllerDescription(kind, with_source) + ")";
+}
+
 ControllerTerms::ControllerTerms(const VesselModel& vessel, const ControllerParams& params,
                                  double force_unit)
     : mass(vessel.mass),

@@ -3,6 +3,10 @@
 /// All functions are pure: (state, parameters) -> value. See docs/controllers.md for the derivation
 /// and the typos found in the paper's Eqs. (14)-(18).
 
+#include <optional>
+#include <string>
+#include <string_view>
+
 #include "worker/sim/types.hpp"
 #include "worker/sim/vessel.hpp"
 
@@ -14,6 +18,19 @@ enum class ControllerKind {
 };
 
 const char* ToString(ControllerKind kind);
+
+/// The kind ToString names ("modified", "original"); nullopt for any other word.
+std::optional<ControllerKind> ControllerKindNamed(std::string_view name);
+
+/// How every output names a controller: "modified (dynamic IDA-PBC)", "original
+/// (reconstruction)"; with its source (metrics.json's controller_note, the text summary):
+/// "modified (dynamic IDA-PBC, paper Eq. 10)", "original (reconstruction of ref. [27], see
+/// docs/controllers.md)".
+std::string ControllerTitle(ControllerKind kind, bool with_source = false);
+
+/// What the title's brackets hold: "dynamic IDA-PBC" or "reconstruction", and with its source
+/// "dynamic IDA-PBC, paper Eq. 10" or "reconstruction of ref. [27], see docs/controllers.md".
+std::string ControllerDescription(ControllerKind kind, bool with_source = false);
 
 /// Diagonals of the gain matrices (paper Remark 1, Eq. 24). All must be > 0 for the modified
 /// controller (K_q is unused by the original one).

@@ -30,6 +30,7 @@
 #include "common/dds/topic.hpp"
 #include "common/dds/waitset.hpp"
 #include "common/dds/writer.hpp"
+#include "tests/support/must.hpp"
 
 extern char** environ;
 
@@ -57,15 +58,7 @@ std::string Unique(const std::string& name) { return name + "_" + std::to_string
     ASSERT_TRUE(s_.ok()) << #expr << ": " << s_.message(); \
   } while (false)
 
-template <typename T>
-T Must(Expected<T> e, const char* what) {
-  if (!e.ok()) {
-    ADD_FAILURE() << what << ": " << e.status().message();
-    std::abort();
-  }
-  return std::move(e).value();
-}
-#define MUST(expr) Must((expr), #expr)
+#define MUST(expr) ::dptune::testing::Must((expr), #expr)
 
 Participant MakeParticipant(uint32_t domain) {
   ParticipantOptions o;

@@ -24,6 +24,22 @@ Vec3 RandomPositive(std::mt19937_64& rng, double lo, double hi) {
 // arbitrary states and gains. Tolerance: both are a few dozen flops on O(1..100) numbers, so they
 // agree to ~1e-14 relative; 1e-11 leaves room for cancellation and still catches any wrong term
 // (each term is at least ~1e-3 of the total for these ranges).
+// Every output (metrics.json's controller and controller_note, the text summary, the report) names
+// a controller through these: the word round-trips, the original is always a reconstruction.
+TEST(ControllerTest, NamesAreOneFunctionsAndRoundTrip) {
+  for (ControllerKind kind : {ControllerKind::kModified, ControllerKind::kOriginal}) {
+    EXPECT_EQ(ControllerKindNamed(ToString(kind)), kind);
+  }
+  EXPECT_EQ(ControllerKindNamed("Modified"), std::nullopt);
+  EXPECT_EQ(ControllerKindNamed(""), std::nullopt);
+  EXPECT_EQ(ControllerTitle(ControllerKind::kModified), "modified (dynamic IDA-PBC)");
+  EXPECT_EQ(ControllerTitle(ControllerKind::kOriginal), "original (reconstruction)");
+  EXPECT_EQ(ControllerTitle(ControllerKind::kModified, true),
+            "modified (dynamic IDA-PBC, paper Eq. 10)");
+  EXPECT_EQ(ControllerTitle(ControllerKind::kOriginal, true),
+            "original (reconstruction of ref. [27], see docs/controllers.md)");
+}
+
 TEST(ControllerTest, Eq10EqualsLawDerivedFromMatching) {
   std::mt19937_64 rng(7);
   for (int trial = 0; trial < 500; ++trial) {

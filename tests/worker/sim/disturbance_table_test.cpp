@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "common/config.hpp"
+#include "config/config.hpp"
 #include "worker/sim/episode.hpp"
 #include "worker/sim/sea_state.hpp"
 

@@ -1,4 +1,4 @@
-#include "coordinator/report/svg_chart.hpp"
+#include "report/svg_chart.hpp"
 
 #include <algorithm>
 #include <array>

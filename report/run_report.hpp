@@ -23,11 +23,8 @@ namespace dptune::report {
 /// holds neither best.json nor metrics.json, or one of them is not JSON.
 Expected<std::string> BuildReportHtml(const std::string& dir);
 
-/// Writes the report atomically to `output` (default: DIR/report.html).
+/// Writes the report atomically to `output` (default: DIR/report.html); what `report` does, and
+/// what `run` and `coordinator` do when the run ends.
 Status WriteReport(const std::string& dir, const std::string& output = "");
-
-/// WriteReport for the results directory of a tuning run (what `run` and `coordinator` call when
-/// the run ends).
-Status WriteRunReport(const std::string& dir);
 
 }  // namespace dptune::report

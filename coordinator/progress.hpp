@@ -13,7 +13,7 @@
 
 #include "coordinator/tuning_run.hpp"
 
-namespace dptune::report {
+namespace dptune {
 
 struct TerminalProgressOptions {
   /// Print nothing at all.
@@ -71,4 +71,4 @@ class TerminalProgress final : public RunObserver {
 /// "1.2 s", "3 min 05 s", "2 h 07 min".
 std::string FormatDuration(double seconds);
 
-}  // namespace dptune::report
+}  // namespace dptune

@@ -1,6 +1,6 @@
-#include "coordinator/report/html_page.hpp"
+#include "report/html_page.hpp"
 
-#include "coordinator/report/svg_chart.hpp"
+#include "report/svg_chart.hpp"
 
 namespace dptune::report {
 namespace {

@@ -9,7 +9,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "common/config.hpp"
+#include "config/config.hpp"
 
 namespace dptune {
 namespace {

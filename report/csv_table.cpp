@@ -1,4 +1,4 @@
-#include "coordinator/report/csv_table.hpp"
+#include "report/csv_table.hpp"
 
 #include <charconv>
 #include <cmath>

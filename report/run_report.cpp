@@ -1,4 +1,4 @@
-#include "coordinator/report/run_report.hpp"
+#include "report/run_report.hpp"
 
 #include <array>
 #include <cmath>
@@ -12,11 +12,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "common/config.hpp"
+#include "config/config.hpp"
 #include "common/files.hpp"
-#include "coordinator/report/csv_table.hpp"
-#include "coordinator/report/html_page.hpp"
-#include "coordinator/report/svg_chart.hpp"
+#include "report/csv_table.hpp"
+#include "report/html_page.hpp"
+#include "report/svg_chart.hpp"
+#include "worker/sim/controller.hpp"
 
 namespace dptune::report {
 namespace {
@@ -99,21 +100,11 @@ std::string TextAt(const json& j, const std::string& key, const std::string& fal
   return v.dump();
 }
 
-/// The controller as it is named everywhere in the report.
+/// The controller as it is named everywhere in the report (sim::ControllerTitle), from the word a
+/// results file gives.
 std::string ControllerDisplay(const std::string& kind) {
-  if (kind == "original") return "original (reconstruction)";
-  if (kind == "modified") return "modified (dynamic IDA-PBC)";
+  if (const auto k = sim::ControllerKindNamed(kind)) return sim::ControllerTitle(*k);
   return kind.empty() ? "unknown" : kind;
-}
-
-/// The detail of a controller note: "original (reconstruction of ref. [27], ...)" ->
-/// "reconstruction of ref. [27], ...", so that the name is shown once, as ControllerDisplay says.
-std::string NoteDetail(const std::string& kind, const std::string& note) {
-  const std::string prefix = kind + " (";
-  if (note.rfind(prefix, 0) == 0 && note.size() > prefix.size() && note.back() == ')') {
-    return note.substr(prefix.size(), note.size() - prefix.size() - 1);
-  }
-  return note;
 }
 
 /// Reads an optional JSON file: nullopt with `why` set when it is missing or unreadable.
@@ -818,13 +809,6 @@ std::string RunReport(Context& ctx, const json& best, const std::string& best_pr
   if (controller_kind.empty() && episodes[1].metrics.is_object()) {
     controller_kind = TextAt(episodes[1].metrics, "controller");
   }
-  std::string controller_note = ControllerDisplay(controller_kind);
-  if (episodes[1].metrics.is_object() && episodes[1].metrics.contains("controller_note") &&
-      controller_kind == "original") {
-    controller_note +=
-        ": " + NoteDetail(controller_kind, TextAt(episodes[1].metrics, "controller_note"));
-  }
-
   HtmlPage page("dptune report: run " + run_id);
   page.Raw("<header class=\"top\"><div><h1>PSO tuning of the DP controller</h1>"
            "<div class=\"subtitle\">Controller: <strong id=\"controller\">" +
@@ -834,7 +818,9 @@ std::string RunReport(Context& ctx, const json& best, const std::string& best_pr
            "<div class=\"run-id\">run " + EscapeXml(run_id) + "<br/>" +
            EscapeXml(ctx.dir.string()) + "</div></header>\n");
   if (controller_kind == "original") {
-    page.Raw("<p class=\"subtitle\">" + EscapeXml(controller_note) + "</p>\n");
+    const std::string note = ControllerDisplay(controller_kind) + ": " +
+                             sim::ControllerDescription(sim::ControllerKind::kOriginal, true);
+    page.Raw("<p class=\"subtitle\">" + EscapeXml(note) + "</p>\n");
   }
   if (!best_problem.empty()) page.Raw(MissingBlock("best.json", best_problem));
 
@@ -1186,7 +1172,7 @@ std::string EpisodeReport(Context& ctx, const json& metrics) {
   for (const EpisodeView& e : episodes) {
     if (TextAt(e.metrics, "controller") == "original") {
       page.Raw("<p class=\"subtitle\">" + EscapeXml(ControllerDisplay("original")) + ": " +
-               EscapeXml(NoteDetail("original", TextAt(e.metrics, "controller_note"))) +
+               EscapeXml(sim::ControllerDescription(sim::ControllerKind::kOriginal, true)) +
                "</p>\n");
       break;
     }
@@ -1283,7 +1269,5 @@ Status WriteReport(const std::string& dir, const std::string& output) {
       output.empty() ? (fs::path(dir) / "report.html").string() : output;
   return WriteFileAtomically(path, *html);
 }
-
-Status WriteRunReport(const std::string& dir) { return WriteReport(dir); }
 
 }  // namespace dptune::report

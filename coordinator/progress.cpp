@@ -1,4 +1,4 @@
-#include "coordinator/report/progress.hpp"
+#include "coordinator/progress.hpp"
 
 #include <sys/ioctl.h>
 #include <unistd.h>
@@ -10,7 +10,7 @@
 
 #include "common/logging.hpp"
 
-namespace dptune::report {
+namespace dptune {
 namespace {
 
 bool IsTerminal(std::FILE* out) {
@@ -159,4 +159,4 @@ void TerminalProgress::OnIteration(const IterationReport& r) {
   if (r.finished) Finish();
 }
 
-}  // namespace dptune::report
+}  // namespace dptune

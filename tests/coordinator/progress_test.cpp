@@ -1,4 +1,4 @@
-#include "coordinator/report/progress.hpp"
+#include "coordinator/progress.hpp"
 
 #include <cstdio>
 #include <string>
@@ -7,7 +7,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-namespace dptune::report {
+namespace dptune {
 namespace {
 
 using ::testing::HasSubstr;
@@ -172,4 +172,4 @@ TEST(FormatDurationTest, Readable) {
 }
 
 }  // namespace
-}  // namespace dptune::report
+}  // namespace dptune

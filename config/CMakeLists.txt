@@ -1,0 +1,17 @@
+# The config layer: a text-format config parsed and validated (every message names its field)
+# and turned into what the run and the episode take. Above the physics and below the run:
+# config -> sim -> common.
+
+# configs/paper.textproto is embedded so that `dptune` without -c runs the paper's set-up.
+file(READ ${PROJECT_SOURCE_DIR}/configs/paper.textproto DPTUNE_PAPER_CONFIG)
+configure_file(paper_config.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/paper_config.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/configs/paper.textproto)
+
+add_library(dptune_config STATIC config.cpp ${CMAKE_CURRENT_BINARY_DIR}/paper_config.cpp)
+target_include_directories(dptune_config PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(dptune_config
+  PUBLIC dptune::proto dptune::sim dptune::common
+  PRIVATE dptune_warnings)
+add_library(dptune::config ALIAS dptune_config)
+dptune_fuzz_instrument(dptune_config)  # config_fuzz

@@ -1,7 +1,0 @@
-# The results report (report.html with inline SVG charts) and the live progress line.
-add_library(dptune_report STATIC svg_chart.cpp csv_table.cpp html_page.cpp run_report.cpp progress.cpp)
-target_include_directories(dptune_report PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(dptune_report
-  PUBLIC dptune::coordinator dptune::common nlohmann_json::nlohmann_json
-  PRIVATE dptune_warnings)
-add_library(dptune::report ALIAS dptune_report)
