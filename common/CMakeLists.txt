@@ -1,7 +1,7 @@
 # Shared by every part of dptune: status, logging, checks, files and processes. It includes
 # nothing of the rest (the config layer is config/).
 
-add_library(dptune_common STATIC logging.cpp files.cpp process.cpp)
+add_library(dptune_common STATIC logging.cpp files.cpp process.cpp field_error.cpp)
 target_include_directories(dptune_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dptune_common
   PUBLIC spdlog::spdlog Threads::Threads

@@ -15,6 +15,7 @@
 #include <google/protobuf/text_format.h>
 
 #include "common/check.hpp"
+#include "common/field_error.hpp"
 #include "common/hash.hpp"
 #include "common/logging.hpp"
 #include "worker/sim/gains.hpp"
@@ -28,12 +29,7 @@ namespace {
 
 using google::protobuf::RepeatedField;
 
-std::string Num(double v) {
-  std::ostringstream out;
-  out.precision(17);
-  out << v;
-  return out.str();
-}
+std::string Num(double v) { return ShortestNumber(v); }
 
 // Collects the first parse error with its position.
 class FirstErrorCollector : public google::protobuf::io::ErrorCollector {
@@ -52,7 +48,7 @@ class Checker {
   explicit Checker(const std::string& source) : source_(source) {}
 
   Status Fail(const std::string& field, const std::string& value, const std::string& rule) const {
-    return InvalidArgument(source_ + ": " + field + " = " + value + ": " + rule);
+    return FieldError(source_ + ": " + field, value, rule);
   }
   Status Fail(const std::string& field, const std::string& rule) const {
     return InvalidArgument(source_ + ": " + field + ": " + rule);

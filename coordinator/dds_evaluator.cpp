@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/field_error.hpp"
 #include "common/dds/messages/legacy.hpp"
 #include "common/dds/messages/limits.hpp"
 #include "common/dds/messages/result.hpp"
@@ -162,21 +163,13 @@ std::string DdsStats::ToJson() const {
 }
 
 Status DdsEvaluatorOptions::Validate() const {
-  if (min_workers < 0) {
-    return InvalidArgument("--min-workers = " + std::to_string(min_workers) +
-                           ". Violated constraint: >= 0");
+  if (Status s = CheckFieldAtLeast("--min-workers", min_workers, 0); !s.ok()) return s;
+  if (Status s = CheckFieldAtLeast("--max-attempts", max_attempts, 1); !s.ok()) return s;
+  if (Status s = CheckFieldAtLeast("--task-timeout [ms]", task_timeout.count(), 0); !s.ok()) {
+    return s;
   }
-  if (max_attempts < 1) {
-    return InvalidArgument("--max-attempts = " + std::to_string(max_attempts) +
-                           ". Violated constraint: >= 1");
-  }
-  if (task_timeout.count() < 0) {
-    return InvalidArgument("--task-timeout = " + std::to_string(task_timeout.count()) +
-                           " ms. Violated constraint: >= 0");
-  }
-  if (max_batch < 1 || max_batch > static_cast<int>(messages::kMaxBatch)) {
-    return InvalidArgument("--max-batch = " + std::to_string(max_batch) +
-                           ". Violated constraint: 1.." + std::to_string(messages::kMaxBatch));
+  if (Status s = CheckFieldInRange("--max-batch", max_batch, 1, messages::kMaxBatch); !s.ok()) {
+    return s;
   }
   if (run_id.empty() || run_id.size() > messages::kMaxId) {
     return InvalidArgument("run id '" + run_id + "': must have 1.." +

@@ -11,7 +11,7 @@ add_library(dptune_dds STATIC
 target_include_directories(dptune_dds PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_features(dptune_dds PUBLIC cxx_std_20)
 target_link_libraries(dptune_dds
-  PUBLIC dptune::dds_types spdlog::spdlog
+  PUBLIC dptune::dds_types dptune::common spdlog::spdlog
   PRIVATE dptune_warnings)
 add_library(dptune::dds ALIAS dptune_dds)
 

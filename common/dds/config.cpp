@@ -7,6 +7,8 @@
 #include <system_error>
 #include <utility>
 
+#include "common/field_error.hpp"
+
 namespace dptune::dds {
 
 namespace {
@@ -122,9 +124,8 @@ Expected<std::string> SecurityConfigXml(const SecurityFiles& files) {
 
 Status CycloneConfigOptions::Validate() const {
   if (max_auto_participant_index > 120) {
-    return InvalidArgument("max_auto_participant_index = " +
-                           std::to_string(max_auto_participant_index) +
-                           ". Violated constraint: <= 120 (each index is a UDP port pair)");
+    return FieldError("max_auto_participant_index", std::to_string(max_auto_participant_index),
+                      "must be <= 120 (each index is a UDP port pair)");
   }
   for (size_t i = 0; i < peers.size(); ++i) {
     if (peers[i].empty()) {
@@ -132,13 +133,13 @@ Status CycloneConfigOptions::Validate() const {
     }
   }
   if (lease_duration && lease_duration->count() <= 0) {
-    return InvalidArgument("lease_duration = " + Ms(*lease_duration) + ". Violated constraint: > 0");
+    return FieldError("lease_duration", Ms(*lease_duration), "must be > 0");
   }
   if (spdp_interval && spdp_interval->count() <= 0) {
-    return InvalidArgument("spdp_interval = " + Ms(*spdp_interval) + ". Violated constraint: > 0");
+    return FieldError("spdp_interval", Ms(*spdp_interval), "must be > 0");
   }
   if (writer_linger && writer_linger->count() < 0) {
-    return InvalidArgument("writer_linger = " + Ms(*writer_linger) + ". Violated constraint: >= 0");
+    return FieldError("writer_linger", Ms(*writer_linger), "must be >= 0");
   }
   if (security) {
     if (Status s = security->Validate(); !s.ok()) return s;

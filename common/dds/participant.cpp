@@ -3,6 +3,7 @@
 #include <map>
 #include <mutex>
 
+#include "common/field_error.hpp"
 #include "common/dds/qos.hpp"
 #include "common/dds/retcode.hpp"
 #include "common/logging.hpp"
@@ -71,8 +72,7 @@ Expected<Entity> CreateWithPartitions(dds_entity_t participant, bool publisher,
 
 Status ParticipantOptions::Validate() const {
   if (domain_id > 232) {
-    return InvalidArgument("domain_id = " + std::to_string(domain_id) +
-                           ". Violated constraint: <= 232 (RTPS port mapping)");
+    return FieldError("domain_id", std::to_string(domain_id), "must be <= 232 (RTPS port mapping)");
   }
   return Status::Ok();
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/field_error.hpp"
 #include "common/dds/messages/limits.hpp"
 
 namespace dptune::scheduling {
@@ -32,23 +33,14 @@ int64_t SchedulerStats::dropped_total() const {
 }
 
 Status TaskScheduler::Options::Validate() const {
-  if (max_attempts < 1) {
-    return InvalidArgument("--max-attempts = " + std::to_string(max_attempts) +
-                           ". Violated constraint: >= 1");
+  if (Status s = CheckFieldAtLeast("--max-attempts", max_attempts, 1); !s.ok()) return s;
+  if (Status s = CheckFieldAtLeast("task timeout [ns]", task_timeout.count(), 0); !s.ok()) return s;
+  if (Status s = CheckFieldInRange("max batch", static_cast<int64_t>(max_batch), 1,
+                                   messages::kMaxBatch);
+      !s.ok()) {
+    return s;
   }
-  if (task_timeout.count() < 0) {
-    return InvalidArgument("task timeout = " + std::to_string(task_timeout.count()) +
-                           " ns. Violated constraint: >= 0");
-  }
-  if (max_batch < 1 || max_batch > messages::kMaxBatch) {
-    return InvalidArgument("max batch = " + std::to_string(max_batch) +
-                           ". Violated constraint: 1.." + std::to_string(messages::kMaxBatch));
-  }
-  if (max_tasks_per_worker < 1) {
-    return InvalidArgument("max tasks per worker = " + std::to_string(max_tasks_per_worker) +
-                           ". Violated constraint: >= 1");
-  }
-  return Status::Ok();
+  return CheckFieldAtLeast("max tasks per worker", max_tasks_per_worker, 1);
 }
 
 TaskScheduler::TaskScheduler(Identity identity, Options options)

@@ -1,19 +1,15 @@
 #include "coordinator/pso/options.hpp"
 
-#include <charconv>
 #include <cmath>
 #include <cstddef>
 #include <string>
 
+#include "common/field_error.hpp"
+
 namespace dptune::pso {
 namespace {
 
-// Shortest text that reads back to the same double ("5", "0.729", "1e-06", "inf").
-std::string Num(double value) {
-  char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-  return std::string(buffer, result.ptr);
-}
+std::string Num(double value) { return ShortestNumber(value); }
 
 // "search[1] (kq2)" or "search[1]" when no name is known.
 std::string SearchLabel(std::size_t i, std::span<const std::string> names) {
@@ -23,7 +19,7 @@ std::string SearchLabel(std::size_t i, std::span<const std::string> names) {
 }
 
 Status Bad(const std::string& field, const std::string& value, const std::string& rule) {
-  return InvalidArgument("optimizer." + field + " = " + value + ": " + rule);
+  return FieldError("optimizer." + field, value, rule);
 }
 
 }  // namespace
@@ -38,13 +34,10 @@ Status SwarmOptions::Validate(const Bounds& bounds, std::span<const std::string>
   for (std::size_t i = 0; i < bounds.lower.size(); ++i) {
     const double lo = bounds.lower[i];
     const double hi = bounds.upper[i];
-    if (!std::isfinite(lo) || !std::isfinite(hi)) {
-      return InvalidArgument(SearchLabel(i, names) + ": lower " + Num(lo) + ", upper " + Num(hi) +
-                             ": bounds must be finite");
-    }
+    if (!std::isfinite(lo)) return FieldError(SearchLabel(i, names) + ".lower", lo, "must be finite");
+    if (!std::isfinite(hi)) return FieldError(SearchLabel(i, names) + ".upper", hi, "must be finite");
     if (!(lo < hi)) {
-      return InvalidArgument(SearchLabel(i, names) + ": lower " + Num(lo) + " must be < upper " +
-                             Num(hi));
+      return FieldError(SearchLabel(i, names) + ".lower", lo, "must be < upper = " + Num(hi));
     }
   }
 

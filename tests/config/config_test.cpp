@@ -179,7 +179,7 @@ TEST(ConfigTest, ToleranceRules) {
   EXPECT_THAT(EpisodeError("integrator { rtol: 0 }"),
               HasSubstr("integrator.rtol = 0: must be > 0 and < 1"));
   EXPECT_THAT(EpisodeError("integrator { rtol: -1e-6 }"),
-              HasSubstr("integrator.rtol = -9.9999999999999995e-07: must be > 0 and < 1"));
+              HasSubstr("integrator.rtol = -1e-06: must be > 0 and < 1"));
   EXPECT_THAT(EpisodeError("integrator { atol: 0 }"), HasSubstr("integrator.atol = 0: must be > 0"));
 }
 
@@ -506,7 +506,7 @@ TEST(ConfigTest, ThrusterLimitsWrongSize) {
 
 TEST(ConfigTest, ThrusterLimitsNegativeOrNotFinite) {
   EXPECT_THAT(EpisodeError("thrusters { max_force: [0.1, -0.1, 0.1] }"),
-              HasSubstr("thrusters.max_force[1] = -0.10000000000000001: must be finite and >= 0 "
+              HasSubstr("thrusters.max_force[1] = -0.1: must be finite and >= 0 "
                         "(0 = unlimited)"));
   EXPECT_THAT(EpisodeError("thrusters { max_rate: [0.1, 0.1, inf] }"),
               HasSubstr("thrusters.max_rate[2] = inf: must be finite and >= 0 (0 = unlimited)"));

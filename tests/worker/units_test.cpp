@@ -242,7 +242,7 @@ TEST(UnitsTest, AnSiConfigGivesItsVesselAndGains) {
                             "c: [1, 1, 1] } }";
   EXPECT_NE(error("vessel { units: SI mass: [1e300, 0, 0, 0, 1, 0, 0, 0, 1] damping: [1, 0, 0, 0, "
                   "1, 0, 0, 0, 1] }" + gains)
-                .find("vessel.mass[0] = 1.0000000000000001e+300: must be in [1e-3, 1e13] kg"),
+                .find("vessel.mass[0] = 1e+300: must be in [1e-3, 1e13] kg"),
             std::string::npos);
   EXPECT_EQ(error("vessel { units: SI mass: [5e4, 0, 0, 0, 6e4, 0, 0, 0, 1e6] damping: [1, 0, 0, "
                   "0, 1, 0, 0, 0, 1] }" + gains),

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "config/config.hpp"
+#include "common/field_error.hpp"
 #include "common/dds/messages/legacy.hpp"
 #include "common/dds/messages/limits.hpp"
 #include "common/dds/messages/result.hpp"
@@ -174,13 +175,12 @@ uint32_t DefaultSlots(int threads) {
 }  // namespace
 
 Status WorkerNodeOptions::Validate() const {
-  if (threads < 1 || threads > static_cast<int>(messages::kMaxThreads)) {
-    return InvalidArgument("--threads = " + std::to_string(threads) +
-                           ". Violated constraint: 1.." + std::to_string(messages::kMaxThreads));
+  if (Status s = CheckFieldInRange("--threads", threads, 1, messages::kMaxThreads); !s.ok()) {
+    return s;
   }
-  if (slots < 0 || slots > static_cast<int>(messages::kMaxSlots)) {
-    return InvalidArgument("--slots = " + std::to_string(slots) + ". Violated constraint: 0.." +
-                           std::to_string(messages::kMaxSlots) + " (0: automatic)");
+  if (Status s = CheckFieldInRange("--slots", slots, 0, messages::kMaxSlots, " (0: automatic)");
+      !s.ok()) {
+    return s;
   }
   if (name.size() > messages::kMaxId) {
     return InvalidArgument("--name '" + name + "': more than " + std::to_string(messages::kMaxId) +

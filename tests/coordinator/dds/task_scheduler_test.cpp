@@ -567,7 +567,7 @@ TEST(TaskSchedulerTest, OptionsAreValidated) {
   EXPECT_THAT(o.Validate().message(), HasSubstr("--max-attempts = 0"));
   o = {};
   o.max_batch = 65;
-  EXPECT_THAT(o.Validate().message(), HasSubstr("max batch = 65. Violated constraint: 1..64"));
+  EXPECT_THAT(o.Validate().message(), HasSubstr("max batch = 65: must be in [1, 64]"));
   o = {};
   EXPECT_TRUE(o.Validate().ok());
 }

@@ -48,20 +48,20 @@ TEST(SwarmOptionsValidate, BoundSizesDiffer) {
 
 TEST(SwarmOptionsValidate, NonFiniteBound) {
   EXPECT_THAT(Error(SwarmOptions{}, Bounds{{0.0, -kInf}, {1.0, 1.0}}),
-              HasSubstr("search[1] (kq2): lower -inf, upper 1: bounds must be finite"));
+              HasSubstr("search[1] (kq2).lower = -inf: must be finite"));
   EXPECT_THAT(Error(SwarmOptions{}, Bounds{{kNaN, 0.0}, {1.0, 1.0}}), HasSubstr("search[0] (kq1)"));
 }
 
 TEST(SwarmOptionsValidate, LowerNotBelowUpper) {
   EXPECT_THAT(Error(SwarmOptions{}, Bounds{{0.0, 5.0}, {1.0, 3.0}}),
-              HasSubstr("search[1] (kq2): lower 5 must be < upper 3"));
+              HasSubstr("search[1] (kq2).lower = 5: must be < upper = 3"));
   EXPECT_THAT(Error(SwarmOptions{}, Bounds{{1.0, 0.0}, {1.0, 3.0}}),
-              HasSubstr("search[0] (kq1): lower 1 must be < upper 1"));
+              HasSubstr("search[0] (kq1).lower = 1: must be < upper = 1"));
 }
 
 TEST(SwarmOptionsValidate, WithoutNamesUsesIndexOnly) {
   const Status status = SwarmOptions{}.Validate(Bounds{{0.0, 5.0}, {1.0, 3.0}});
-  EXPECT_EQ(status.message(), "search[1]: lower 5 must be < upper 3");
+  EXPECT_EQ(status.message(), "search[1].lower = 5: must be < upper = 3");
 }
 
 TEST(SwarmOptionsValidate, SwarmSize) {
