@@ -9,11 +9,11 @@
 #include <google/protobuf/text_format.h>
 
 #include "app/commands.hpp"
-#include "config/config.hpp"
 #include "common/files.hpp"
 #include "common/logging.hpp"
-#include "report/run_report.hpp"
+#include "config/config.hpp"
 #include "coordinator/scoring.hpp"
+#include "report/run_report.hpp"
 #include "worker/episode_summary.hpp"
 #include "worker/sim/gains.hpp"
 

@@ -19,15 +19,15 @@
 #include <google/protobuf/text_format.h>
 #include <nlohmann/json.hpp>
 
-#include "config/config.hpp"
 #include "common/files.hpp"
 #include "common/logging.hpp"
 #include "common/run_id.hpp"
+#include "config/config.hpp"
 #include "coordinator/gain_sets.hpp"
 #include "coordinator/local_evaluator.hpp"
-#include "report/run_report.hpp"
 #include "coordinator/scoring.hpp"
 #include "coordinator/tuning_run.hpp"
+#include "report/run_report.hpp"
 #include "worker/episode_summary.hpp"
 
 namespace py = pybind11;

@@ -12,8 +12,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "config/config.hpp"
 #include "common/files.hpp"
+#include "config/config.hpp"
 #include "report/csv_table.hpp"
 #include "report/html_page.hpp"
 #include "report/svg_chart.hpp"

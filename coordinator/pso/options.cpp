@@ -34,11 +34,10 @@ Status SwarmOptions::Validate(const Bounds& bounds, std::span<const std::string>
   for (std::size_t i = 0; i < bounds.lower.size(); ++i) {
     const double lo = bounds.lower[i];
     const double hi = bounds.upper[i];
-    if (!std::isfinite(lo)) return FieldError(SearchLabel(i, names) + ".lower", lo, "must be finite");
-    if (!std::isfinite(hi)) return FieldError(SearchLabel(i, names) + ".upper", hi, "must be finite");
-    if (!(lo < hi)) {
-      return FieldError(SearchLabel(i, names) + ".lower", lo, "must be < upper = " + Num(hi));
-    }
+    const std::string label = SearchLabel(i, names);
+    if (!std::isfinite(lo)) return FieldError(label + ".lower", lo, "must be finite");
+    if (!std::isfinite(hi)) return FieldError(label + ".upper", hi, "must be finite");
+    if (!(lo < hi)) return FieldError(label + ".lower", lo, "must be < upper = " + Num(hi));
   }
 
   // Swarm and velocity rule. The upper limits keep a typo from taking the machine (a swarm of

@@ -12,10 +12,10 @@
 #include <string>
 #include <thread>
 
-#include "config/config.hpp"
 #include "common/dds/config.hpp"
 #include "common/dds/messages/run_status.hpp"
 #include "common/dds/qos.hpp"
+#include "config/config.hpp"
 #include "tests/support/must.hpp"
 
 namespace dptune {

@@ -8,16 +8,16 @@
 #include <string>
 #include <vector>
 
-#include "config/config.hpp"
 #include "common/dds/messages/limits.hpp"
 #include "common/dds/messages/result.hpp"
 #include "common/dds/messages/task.hpp"
 #include "common/dds/messages/traits.hpp"
 #include "common/dds/messages/worker_status.hpp"
 #include "common/dds/sample.hpp"
+#include "config/config.hpp"
+#include "coordinator/checkpoint_file.hpp"
 #include "coordinator/dds/task_scheduler.hpp"
 #include "coordinator/dds/worker_registry.hpp"
-#include "coordinator/checkpoint_file.hpp"
 #include "coordinator/run_setup.hpp"
 #include "coordinator/tuning_run.hpp"
 

@@ -12,8 +12,6 @@
 #include <utility>
 #include <vector>
 
-#include "config/config.hpp"
-#include "common/field_error.hpp"
 #include "common/dds/messages/legacy.hpp"
 #include "common/dds/messages/limits.hpp"
 #include "common/dds/messages/result.hpp"
@@ -22,8 +20,10 @@
 #include "common/dds/messages/worker_status.hpp"
 #include "common/dds/qos.hpp"
 #include "common/dds/waitset.hpp"
+#include "common/field_error.hpp"
 #include "common/logging.hpp"
 #include "common/run_id.hpp"
+#include "config/config.hpp"
 #include "worker/episode_pool.hpp"
 
 namespace dptune {
