@@ -110,7 +110,7 @@ Status PickFromFront(const BestCommandOptions& o, nlohmann::json& j) {
   }
   const size_t k = objective_names.size();
   if (header.size() < k + 2) return InvalidArgument(path + ": unexpected header: " + line);
-  const size_t dims = header.size() - 1 - k;
+  const size_t dimension = header.size() - 1 - k;
   pso::ParetoArchive front(1u << 20);
   int row = 1;
   while (std::getline(in, line)) {
@@ -122,13 +122,13 @@ Status PickFromFront(const BestCommandOptions& o, nlohmann::json& j) {
       return InvalidArgument(path + ":" + std::to_string(row) + ": " + std::to_string(f.size()) +
                              " fields, the header has " + std::to_string(header.size()));
     }
-    front.Insert({std::vector<double>(f.begin() + 1, f.begin() + 1 + static_cast<long>(dims)),
-                  std::vector<double>(f.begin() + 1 + static_cast<long>(dims), f.end())});
+    front.Insert({std::vector<double>(f.begin() + 1, f.begin() + 1 + static_cast<long>(dimension)),
+                  std::vector<double>(f.begin() + 1 + static_cast<long>(dimension), f.end())});
   }
   if (front.empty()) return InvalidArgument(path + ": the front is empty");
   const pso::ParetoPoint& pick = front.PickByWeights(o.weights);
   j["gains"] = nlohmann::json::object();
-  for (size_t d = 0; d < dims; ++d) j["gains"][header[1 + d]] = pick.position[d];
+  for (size_t d = 0; d < dimension; ++d) j["gains"][header[1 + d]] = pick.position[d];
   j["cost"] = pick.objectives[0];
   j["objective_values"] = nlohmann::json::object();
   for (size_t i = 0; i < k; ++i) j["objective_values"][objective_names[i]] = pick.objectives[i];

@@ -546,7 +546,7 @@ Status WriteFinalMetrics(const fs::path& dir, const RunSetup& setup, const Final
 
 // The swarm a run starts from: `swarm` for a single-objective run, `mopso` for a multi-objective
 // one (exactly one is set), and after a resume the checkpoint it was restored from.
-struct SwarmStart {
+struct StartingSwarm {
   pb::Checkpoint checkpoint;
   /// What this resume changes in the stop criteria (the checkpoint's config differs from the
   /// run's in these only); empty for the run's own config.
@@ -571,12 +571,12 @@ Status RefusedIn(const std::string& path, const Status& status) {
 // with its iterations), it is of this run's kind (single- or multi-objective), it belongs to this
 // config, and the swarm restores. Otherwise InvalidArgument (exit 2) naming the file and what is
 // wrong: a refused checkpoint is never half-used.
-Expected<SwarmStart> RestoreCheckpointFile(std::string_view file, const std::string& path,
+Expected<StartingSwarm> RestoreCheckpointFile(std::string_view file, const std::string& path,
                                            const RunSetup& setup) {
   // The seal first: a changed digit parses, but it does not hash the same.
   auto text = UnsealCheckpoint(file, path);
   if (!text.ok()) return text.status();
-  SwarmStart restored;
+  StartingSwarm restored;
   pb::Checkpoint& checkpoint = restored.checkpoint;
   google::protobuf::TextFormat::Parser parser;
   class Silent : public google::protobuf::io::ErrorCollector {
@@ -659,7 +659,7 @@ Expected<SwarmStart> RestoreCheckpointFile(std::string_view file, const std::str
   return restored;
 }
 
-Expected<SwarmStart> RestoreCheckpoint(const std::string& dir, const RunSetup& setup) {
+Expected<StartingSwarm> RestoreCheckpoint(const std::string& dir, const RunSetup& setup) {
   const std::string path = (std::filesystem::path(dir) / "checkpoint.pb").string();
   auto file = ReadFile(path);
   if (!file.ok()) return InvalidArgument(path + ": no checkpoint to resume from");
@@ -675,9 +675,9 @@ struct RunCounters {
 
 // The swarm a run starts from: DIR's checkpoint restored (resume), or a new one of the config's
 // kind (its checkpoint member left empty).
-Expected<SwarmStart> StartSwarm(const fs::path& dir, const RunSetup& setup, bool resume) {
+Expected<StartingSwarm> StartSwarm(const fs::path& dir, const RunSetup& setup, bool resume) {
   if (resume) return RestoreCheckpoint(dir.string(), setup);
-  SwarmStart fresh;
+  StartingSwarm fresh;
   if (setup.multi_objective()) {
     auto created = pso::MultiObjectiveSwarm::Create(setup.bounds, setup.mopso,
                                                     static_cast<int>(setup.objectives.size()));
@@ -702,7 +702,7 @@ Status WriteRunConfig(const fs::path& dir, const RunSetup& setup) {
 // continues those of a resumed one from `started`: the checkpoint's run id and counters, both
 // CSVs checked against the checkpoint (CheckCsv) and cut back to it, the cache refilled, both
 // opened for appending. `history_header`: history.csv's first line.
-Status StartResultsFiles(const fs::path& dir, const RunSetup& setup, const SwarmStart& started,
+Status StartResultsFiles(const fs::path& dir, const RunSetup& setup, const StartingSwarm& started,
                          bool resume, const std::string& history_header, CachingEvaluator& cached,
                          TuningResult& result, RunCounters& counters, CsvAppender& history,
                          CsvAppender& evaluations_csv) {
