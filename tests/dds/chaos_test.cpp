@@ -10,7 +10,6 @@
 namespace dptune::testing {
 namespace {
 
-
 class ChaosTest : public DdsProcessTest {};
 
 TEST_F(ChaosTest, RandomWorkerKillsAndACoordinatorKillGiveTheFaultFreeResult) {

@@ -16,7 +16,6 @@
 namespace dptune::testing {
 namespace {
 
-
 constexpr char kLongOptimizer[] =
     "optimizer { max_iterations: 200 max_stall_iterations: 1000 cache: false }";
 
