@@ -28,3 +28,4 @@ endif()
 dptune_add_test(coordinator_gain_sets_test SOURCES gain_sets_test.cpp LIBS dptune::coordinator)
 dptune_add_test(coordinator_progress_test SOURCES progress_test.cpp
   LIBS dptune::coordinator GTest::gmock)
+dptune_add_test(coordinator_objectives_test SOURCES objectives_test.cpp LIBS dptune::coordinator)
