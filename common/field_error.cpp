@@ -5,12 +5,25 @@
 
 namespace dptune {
 
-std::string ShortestNumber(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+void AppendExactNumber(std::string& out, double v) {
+  if (std::isnan(v)) {
+    out += "nan";
+    return;
+  }
+  if (std::isinf(v)) {
+    out += v > 0 ? "inf" : "-inf";
+    return;
+  }
+  // std::to_chars without a format: the shortest text that reads back as the same double.
   char buffer[32];
   const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, v);
-  return ec == std::errc() ? std::string(buffer, end) : std::string("?");
+  out.append(buffer, ec == std::errc() ? end : buffer);
+}
+
+std::string ExactNumber(double v) {
+  std::string s;
+  AppendExactNumber(s, v);
+  return s;
 }
 
 Status FieldError(std::string_view field, std::string_view value, std::string_view rule) {
@@ -23,7 +36,7 @@ Status FieldError(std::string_view field, std::string_view value, std::string_vi
 }
 
 Status FieldError(std::string_view field, double value, std::string_view rule) {
-  return FieldError(field, ShortestNumber(value), rule);
+  return FieldError(field, ExactNumber(value), rule);
 }
 
 Status CheckFieldInRange(std::string_view field, int64_t value, int64_t lo, int64_t hi,
@@ -36,7 +49,8 @@ Status CheckFieldInRange(std::string_view field, int64_t value, int64_t lo, int6
 
 Status CheckFieldAtLeast(std::string_view field, int64_t value, int64_t lo, std::string_view note) {
   if (value >= lo) return Status::Ok();
-  return FieldError(field, std::to_string(value), "must be >= " + std::to_string(lo) + std::string(note));
+  return FieldError(field, std::to_string(value),
+                    "must be >= " + std::to_string(lo) + std::string(note));
 }
 
 }  // namespace dptune

@@ -14,8 +14,10 @@
 
 namespace dptune {
 
-/// The shortest text that reads back to the same double: "5", "0.729", "1e-06", "inf", "nan".
-std::string ShortestNumber(double v);
+/// The shortest decimal text that reads back (strtod) as exactly v: "5", "0.729", "1e-06", "inf",
+/// "-inf", "nan". For messages and for the results files (~10x faster than printf's %.17g).
+std::string ExactNumber(double v);
+void AppendExactNumber(std::string& out, double v);
 
 /// "<field> = <value>: <rule>" as InvalidArgument.
 Status FieldError(std::string_view field, std::string_view value, std::string_view rule);

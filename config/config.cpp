@@ -29,8 +29,6 @@ namespace {
 
 using google::protobuf::RepeatedField;
 
-std::string Num(double v) { return ShortestNumber(v); }
-
 // Collects the first parse error with its position.
 class FirstErrorCollector : public google::protobuf::io::ErrorCollector {
  public:
@@ -63,9 +61,10 @@ class Checker {
     }
     for (int i = 0; i < 3; ++i) {
       const std::string name = field + "[" + std::to_string(i) + "]";
-      if (!std::isfinite(values[i])) return Fail(name, Num(values[i]), "must be finite");
+      if (!std::isfinite(values[i])) return Fail(name, ExactNumber(values[i]), "must be finite");
       if (positive && !(values[i] > 0.0)) {
-        return Fail(name, Num(values[i]), "must be > 0 (the matrix must be positive definite)");
+        return Fail(name, ExactNumber(values[i]),
+                    "must be > 0 (the matrix must be positive definite)");
       }
       out[i] = values[i];
     }
@@ -81,7 +80,8 @@ class Checker {
     sim::Mat3 m;
     for (int i = 0; i < 9; ++i) {
       if (!std::isfinite(values[i])) {
-        return Fail(field + "[" + std::to_string(i) + "]", Num(values[i]), "must be finite");
+        return Fail(field + "[" + std::to_string(i) + "]", ExactNumber(values[i]),
+                    "must be finite");
       }
       m(i / 3, i % 3) = values[i];
     }
@@ -91,18 +91,21 @@ class Checker {
     }
     const double smallest = Eigen::SelfAdjointEigenSolver<sim::Mat3>(m).eigenvalues().minCoeff();
     if (positive_definite && !(smallest > 0.0)) {
-      return Fail(field, "must be positive definite (smallest eigenvalue " + Num(smallest) + ")");
+      return Fail(field,
+                  "must be positive definite (smallest eigenvalue " + ExactNumber(smallest) + ")");
     }
     if (!positive_definite && smallest < -1e-12 * scale) {
-      return Fail(field,
-                  "must be positive semi-definite (smallest eigenvalue " + Num(smallest) + ")");
+      return Fail(field, "must be positive semi-definite (smallest eigenvalue " +
+                             ExactNumber(smallest) + ")");
     }
     out = m;
     return Status::Ok();
   }
 
   Status Positive(double value, const std::string& field) const {
-    if (!std::isfinite(value) || !(value > 0.0)) return Fail(field, Num(value), "must be > 0");
+    if (!std::isfinite(value) || !(value > 0.0)) {
+      return Fail(field, ExactNumber(value), "must be > 0");
+    }
     return Status::Ok();
   }
 
@@ -118,7 +121,7 @@ class Checker {
 
 Status NonNegativeFinite(double value, const std::string& field, const Checker& check) {
   if (!std::isfinite(value) || value < 0.0) {
-    return check.Fail(field, Num(value), "must be finite and >= 0");
+    return check.Fail(field, ExactNumber(value), "must be finite and >= 0");
   }
   return Status::Ok();
 }
@@ -140,7 +143,7 @@ Status ConvertSeaState(const pb::SeaState& in, const std::string& field, const C
   }
   if (in.has_gamma()) {
     if (!std::isfinite(in.gamma()) || !(in.gamma() >= 1.0)) {
-      return check.Fail(field + ".gamma", Num(in.gamma()),
+      return check.Fail(field + ".gamma", ExactNumber(in.gamma()),
                         "must be finite and >= 1 (1 = Pierson-Moskowitz)");
     }
     out.gamma = in.gamma();
@@ -150,13 +153,14 @@ Status ConvertSeaState(const pb::SeaState& in, const std::string& field, const C
   // field that takes degrees. `name` is the direction without its unit ("wave_direction").
   const auto direction = [&](double v, const std::string& name) {
     const std::string rad = field + "." + name + "_rad";
-    if (!std::isfinite(v)) return check.Fail(rad, Num(v), "must be finite");
+    if (!std::isfinite(v)) return check.Fail(rad, ExactNumber(v), "must be finite");
     if (std::abs(v) > 2.0 * std::numbers::pi) {
       char radians[32];
       std::snprintf(radians, sizeof radians, "%.6g", v * std::numbers::pi / 180.0);
-      return check.Fail(rad, Num(v),
-                        "must be in [-2 pi, 2 pi] (radians; for " + Num(v) + " degrees write " +
-                            name + "_deg: " + Num(v) + ", or " + radians + " radians)");
+      return check.Fail(rad, ExactNumber(v),
+                        "must be in [-2 pi, 2 pi] (radians; for " + ExactNumber(v) +
+                            " degrees write " + name + "_deg: " + ExactNumber(v) + ", or " +
+                            radians + " radians)");
     }
     return Status::Ok();
   };
@@ -168,7 +172,7 @@ Status ConvertSeaState(const pb::SeaState& in, const std::string& field, const C
     const std::string f = field + "." + name + "_deg";
     if (has_rad) return check.Fail(f, "give " + name + "_rad or " + name + "_deg, not both");
     if (!std::isfinite(deg) || std::abs(deg) > 720.0) {
-      return check.Fail(f, Num(deg), "must be in [-720, 720] (degrees)");
+      return check.Fail(f, ExactNumber(deg), "must be in [-720, 720] (degrees)");
     }
     out_rad = deg * (std::numbers::pi / 180.0);
     return Status::Ok();
@@ -221,7 +225,7 @@ Status Limits3(const RepeatedField<double>& values, const std::string& field, co
   }
   for (int i = 0; i < 3; ++i) {
     if (!std::isfinite(values[i]) || values[i] < 0.0) {
-      return check.Fail(field + "[" + std::to_string(i) + "]", Num(values[i]),
+      return check.Fail(field + "[" + std::to_string(i) + "]", ExactNumber(values[i]),
                         "must be finite and >= 0 (0 = unlimited)");
     }
     out[i] = values[i];
@@ -256,7 +260,7 @@ Status ConvertParticulars(const pb::VesselParticulars& in, const Checker& check,
     }
     for (int i = 0; i < 3; ++i) {
       if (!std::isfinite(v[i]) || v[i] < 0.0) {
-        return check.Fail(f + name + "[" + std::to_string(i) + "]", Num(v[i]),
+        return check.Fail(f + name + "[" + std::to_string(i) + "]", ExactNumber(v[i]),
                           "must be finite and >= 0");
       }
       to[i] = v[i];
@@ -307,15 +311,16 @@ Status ConvertDisturbance(const pb::Disturbance& in, double heading_rad,
     sim::DisturbancePhase phase;
     phase.start_time_s = p.start_time_s();
     if (!std::isfinite(p.start_time_s())) {
-      return check.Fail(field + ".start_time_s", Num(p.start_time_s()), "must be finite");
+      return check.Fail(field + ".start_time_s", ExactNumber(p.start_time_s()), "must be finite");
     }
     if (i == 0 && p.start_time_s() != 0.0) {
-      return check.Fail(field + ".start_time_s", Num(p.start_time_s()),
+      return check.Fail(field + ".start_time_s", ExactNumber(p.start_time_s()),
                         "the first phase must start at 0");
     }
     if (i > 0 && !(p.start_time_s() > previous_start)) {
-      return check.Fail(field + ".start_time_s", Num(p.start_time_s()),
-                        "must be greater than the previous phase's start " + Num(previous_start));
+      return check.Fail(
+          field + ".start_time_s", ExactNumber(p.start_time_s()),
+          "must be greater than the previous phase's start " + ExactNumber(previous_start));
     }
     previous_start = p.start_time_s();
     DPTUNE_RETURN_IF_ERROR(check.Vector3(p.constant(), field + ".constant", phase.constant));
@@ -330,13 +335,14 @@ Status ConvertDisturbance(const pb::Disturbance& in, double heading_rad,
                           "must be X, Y or PSI");
       }
       if (!std::isfinite(s.amplitude())) {
-        return check.Fail(sf + ".amplitude", Num(s.amplitude()), "must be finite");
+        return check.Fail(sf + ".amplitude", ExactNumber(s.amplitude()), "must be finite");
       }
       if (!std::isfinite(s.frequency_hz()) || s.frequency_hz() < 0.0) {
-        return check.Fail(sf + ".frequency_hz", Num(s.frequency_hz()), "must be finite and >= 0");
+        return check.Fail(sf + ".frequency_hz", ExactNumber(s.frequency_hz()),
+                          "must be finite and >= 0");
       }
       if (!std::isfinite(s.phase_rad())) {
-        return check.Fail(sf + ".phase_rad", Num(s.phase_rad()), "must be finite");
+        return check.Fail(sf + ".phase_rad", ExactNumber(s.phase_rad()), "must be finite");
       }
       phase.sinusoids.push_back({static_cast<int>(s.axis()) - 1, s.amplitude() / force_unit,
                                  s.frequency_hz(), s.phase_rad()});
@@ -373,7 +379,7 @@ Status ConvertConstraints(const pb::RunConfig& config, const Checker& check,
                           "must be given: THRUSTER_USAGE, SATURATED_TIME, SETTLING_TIME or FOOTPRINT");
     }
     if (!std::isfinite(c.max()) || !(c.max() > 0.0)) {
-      return check.Fail(field + ".max", Num(c.max()), "must be finite and > 0");
+      return check.Fail(field + ".max", ExactNumber(c.max()), "must be finite and > 0");
     }
     out.max = c.max();
     // proto3 enums are open (see the sinusoid's axis): an undeclared number must not index.
@@ -421,7 +427,7 @@ Status ConvertIntegrator(const pb::Integrator& in, double t_final, const Checker
   if (in.kind() == pb::RK4) out.kind = sim::IntegratorKind::kRk4;
   if (in.has_rtol()) {
     if (!std::isfinite(in.rtol()) || !(in.rtol() > 0.0) || !(in.rtol() < 1.0)) {
-      return check.Fail("integrator.rtol", Num(in.rtol()), "must be > 0 and < 1");
+      return check.Fail("integrator.rtol", ExactNumber(in.rtol()), "must be > 0 and < 1");
     }
     out.rtol = in.rtol();
   }
@@ -432,8 +438,8 @@ Status ConvertIntegrator(const pb::Integrator& in, double t_final, const Checker
   if (in.has_dt()) {
     DPTUNE_RETURN_IF_ERROR(check.Positive(in.dt(), "integrator.dt"));
     if (in.dt() > t_final) {
-      return check.Fail("integrator.dt", Num(in.dt()),
-                        "must not exceed scenario.t_final_s = " + Num(t_final));
+      return check.Fail("integrator.dt", ExactNumber(in.dt()),
+                        "must not exceed scenario.t_final_s = " + ExactNumber(t_final));
     }
     out.dt = in.dt();
   }
@@ -447,8 +453,8 @@ Status ConvertIntegrator(const pb::Integrator& in, double t_final, const Checker
   // RK4 takes t_final / dt steps: more than max_steps can never finish (dt: 1e-300 ground on).
   if (out.kind == sim::IntegratorKind::kRk4 &&
       t_final / out.dt > static_cast<double>(out.max_steps)) {
-    return check.Fail("integrator.dt", Num(out.dt),
-                      "scenario.t_final_s / dt = " + Num(t_final / out.dt) +
+    return check.Fail("integrator.dt", ExactNumber(out.dt),
+                      "scenario.t_final_s / dt = " + ExactNumber(t_final / out.dt) +
                           " RK4 steps: more than integrator.max_steps = " +
                           std::to_string(out.max_steps));
   }
@@ -664,7 +670,7 @@ Expected<sim::EpisodeSpec> ToEpisodeSpec(const pb::RunConfig& config, const std:
     // From a model boat to the largest ship, with room: outside, F (and the conversions) would
     // leave the range of doubles or mean a mass typed in the wrong unit.
     if (!(spec.vessel.mass(0, 0) >= 1e-3 && spec.vessel.mass(0, 0) <= 1e13)) {
-      return check.Fail("vessel.mass[0]", Num(spec.vessel.mass(0, 0)),
+      return check.Fail("vessel.mass[0]", ExactNumber(spec.vessel.mass(0, 0)),
                         "must be in [1e-3, 1e13] kg for vessel.units = SI (the surge inertia)");
     }
     force_unit = sim::SiForceUnit(spec.vessel.mass(0, 0));
@@ -691,7 +697,7 @@ Expected<sim::EpisodeSpec> ToEpisodeSpec(const pb::RunConfig& config, const std:
     }
     for (int i = 0; i < 3; ++i) {
       if (!std::isfinite(w[i]) || w[i] < 0.0) {
-        return check.Fail("cost.weights[" + std::to_string(i) + "]", Num(w[i]),
+        return check.Fail("cost.weights[" + std::to_string(i) + "]", ExactNumber(w[i]),
                           "must be finite and >= 0");
       }
     }
@@ -795,7 +801,7 @@ Expected<std::vector<ScenarioSpec>> ToScenarios(const pb::RunConfig& config,
     double weight = 1.0;
     if (c.has_weight()) {
       if (!std::isfinite(c.weight()) || c.weight() < 0.0) {
-        return check.Fail(field + ".weight", Num(c.weight()), "must be finite and >= 0");
+        return check.Fail(field + ".weight", ExactNumber(c.weight()), "must be finite and >= 0");
       }
       weight = c.weight();
     }
@@ -818,16 +824,16 @@ Status ValidateGains(const sim::ControllerParams& controller, const std::string&
     const std::string index = "[" + std::to_string(i) + "]";
     const std::string rule = "must be > 0 (the matrix must be positive definite)";
     if (needs_kq && !(g.kq[i] > 0.0 && std::isfinite(g.kq[i]))) {
-      return check.Fail("controller.gains.kq" + index, Num(g.kq[i]), rule);
+      return check.Fail("controller.gains.kq" + index, ExactNumber(g.kq[i]), rule);
     }
     if (!(g.kp[i] > 0.0 && std::isfinite(g.kp[i]))) {
-      return check.Fail("controller.gains.kp" + index, Num(g.kp[i]), rule);
+      return check.Fail("controller.gains.kp" + index, ExactNumber(g.kp[i]), rule);
     }
     if (!(g.ki[i] > 0.0 && std::isfinite(g.ki[i]))) {
-      return check.Fail("controller.gains.ki" + index, Num(g.ki[i]), rule);
+      return check.Fail("controller.gains.ki" + index, ExactNumber(g.ki[i]), rule);
     }
     if (!(g.c[i] > 0.0 && std::isfinite(g.c[i]))) {
-      return check.Fail("controller.gains.c" + index, Num(g.c[i]), rule);
+      return check.Fail("controller.gains.c" + index, ExactNumber(g.c[i]), rule);
     }
   }
   return Status::Ok();
@@ -860,16 +866,20 @@ Expected<std::vector<SearchParameter>> ToSearchSpace(const pb::RunConfig& config
       return check.Fail(field + ".name", "\"" + p.name() + "\"", "listed twice");
     }
     const std::string named = field + " (" + p.name() + ")";
-    if (!std::isfinite(p.lower())) return check.Fail(named + ".lower", Num(p.lower()), "must be finite");
-    if (!std::isfinite(p.upper())) return check.Fail(named + ".upper", Num(p.upper()), "must be finite");
+    if (!std::isfinite(p.lower())) {
+      return check.Fail(named + ".lower", ExactNumber(p.lower()), "must be finite");
+    }
+    if (!std::isfinite(p.upper()))
+      return check.Fail(named + ".upper", ExactNumber(p.upper()), "must be finite");
     if (!(p.lower() < p.upper())) {
-      return check.Fail(named + ".lower", Num(p.lower()), "must be < upper = " + Num(p.upper()));
+      return check.Fail(named + ".lower", ExactNumber(p.lower()),
+                        "must be < upper = " + ExactNumber(p.upper()));
     }
     if (original && !sim::GainAffects(sim::ControllerKind::kOriginal, p.name())) {
       return check.Fail(named, "the original controller has no K_q: tuning it changes nothing");
     }
     if (!(p.lower() > 0.0)) {
-      return check.Fail(named + ".lower", Num(p.lower()),
+      return check.Fail(named + ".lower", ExactNumber(p.lower()),
                         "must be > 0 (the controller needs positive-definite gains)");
     }
     space.push_back({p.name(), p.lower(), p.upper()});

@@ -1,36 +1,14 @@
 #include "coordinator/scoring.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 
 #include "common/check.hpp"
+#include "common/field_error.hpp"
 
 namespace dptune {
-
-void AppendExactNumber(std::string& out, double v) {
-  if (std::isnan(v)) {
-    out += "nan";
-    return;
-  }
-  if (std::isinf(v)) {
-    out += v > 0 ? "inf" : "-inf";
-    return;
-  }
-  // The shortest text that reads back as the same double (std::to_chars without a format): exact,
-  // and ~10x faster than printf's %.17g, which dominated the coordinator's time per evaluation.
-  char buffer[32];
-  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, v);
-  out.append(buffer, ec == std::errc() ? end : buffer);
-}
-
-std::string ExactNumber(double v) {
-  std::string s;
-  AppendExactNumber(s, v);
-  return s;
-}
 
 Expected<std::vector<ScoredCandidate>> ScoreCandidates(
     const RunSetup& setup, Evaluator& evaluator,

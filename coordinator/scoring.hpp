@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "common/field_error.hpp"  // ExactNumber, AppendExactNumber
 #include "coordinator/evaluator.hpp"
 #include <span>
 
@@ -95,9 +96,5 @@ std::string EvaluationsHeader(const RunSetup& setup);
 /// One row, appended to row (the run loop formats an iteration's rows into one buffer).
 void AppendEvaluationRow(std::string& row, const RunSetup& setup, int iteration, size_t particle,
                          const std::vector<double>& values, const ScoredCandidate& scored);
-
-/// The shortest decimal text that reads back (strtod) as exactly v; "inf", "-inf", "nan".
-std::string ExactNumber(double v);
-void AppendExactNumber(std::string& out, double v);
 
 }  // namespace dptune

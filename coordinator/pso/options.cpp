@@ -9,8 +9,6 @@
 namespace dptune::pso {
 namespace {
 
-std::string Num(double value) { return ShortestNumber(value); }
-
 // "search[1] (kq2)" or "search[1]" when no name is known.
 std::string SearchLabel(std::size_t i, std::span<const std::string> names) {
   std::string label = "search[" + std::to_string(i) + "]";
@@ -37,7 +35,7 @@ Status SwarmOptions::Validate(const Bounds& bounds, std::span<const std::string>
     const std::string label = SearchLabel(i, names);
     if (!std::isfinite(lo)) return FieldError(label + ".lower", lo, "must be finite");
     if (!std::isfinite(hi)) return FieldError(label + ".upper", hi, "must be finite");
-    if (!(lo < hi)) return FieldError(label + ".lower", lo, "must be < upper = " + Num(hi));
+    if (!(lo < hi)) return FieldError(label + ".lower", lo, "must be < upper = " + ExactNumber(hi));
   }
 
   // Swarm and velocity rule. The upper limits keep a typo from taking the machine (a swarm of
@@ -48,13 +46,13 @@ Status SwarmOptions::Validate(const Bounds& bounds, std::span<const std::string>
   }
   // |w| > 10 or c > 10 sends every particle to the bounds at once: a typo, not a setting.
   if (!(std::abs(inertia) <= kMaxWeight)) {
-    return Bad("inertia", Num(inertia), "must be in [-10, 10] (the paper's 0.729)");
+    return Bad("inertia", ExactNumber(inertia), "must be in [-10, 10] (the paper's 0.729)");
   }
   if (!(c1 >= 0.0 && c1 <= kMaxWeight)) {
-    return Bad("c1", Num(c1), "must be in [0, 10] (the paper's 1.494)");
+    return Bad("c1", ExactNumber(c1), "must be in [0, 10] (the paper's 1.494)");
   }
   if (!(c2 >= 0.0 && c2 <= kMaxWeight)) {
-    return Bad("c2", Num(c2), "must be in [0, 10] (the paper's 1.494)");
+    return Bad("c2", ExactNumber(c2), "must be in [0, 10] (the paper's 1.494)");
   }
 
   // Stopping rules.
@@ -63,16 +61,18 @@ Status SwarmOptions::Validate(const Bounds& bounds, std::span<const std::string>
                "must be in [1, " + std::to_string(kMaxIterationCount) + "]");
   }
   if (!(function_tolerance >= 0.0) || std::isinf(function_tolerance)) {
-    return Bad("function_tolerance", Num(function_tolerance), "must be finite and >= 0");
+    return Bad("function_tolerance", ExactNumber(function_tolerance), "must be finite and >= 0");
   }
   if (max_stall_iterations < 1) {
     return Bad("max_stall_iterations", std::to_string(max_stall_iterations), "must be >= 1");
   }
   if (!(max_wall_time_s >= 0.0) || std::isinf(max_wall_time_s)) {
-    return Bad("max_wall_time_s", Num(max_wall_time_s), "must be finite and >= 0 (0 = no limit)");
+    return Bad("max_wall_time_s", ExactNumber(max_wall_time_s),
+               "must be finite and >= 0 (0 = no limit)");
   }
   if (target_cost.has_value() && !std::isfinite(*target_cost)) {
-    return Bad("target_cost", Num(*target_cost), "must be finite (leave it unset for none)");
+    return Bad("target_cost", ExactNumber(*target_cost),
+               "must be finite (leave it unset for none)");
   }
 
   // Initial points (MATLAB's InitialSwarmMatrix).
@@ -92,30 +92,31 @@ Status SwarmOptions::Validate(const Bounds& bounds, std::span<const std::string>
     for (std::size_t i = 0; i < point.size(); ++i) {
       const double x = point[i];
       if (!(x >= bounds.lower[i] && x <= bounds.upper[i])) {
-        return InvalidArgument(label + ".value[" + std::to_string(i) + "] = " + Num(x) +
+        return InvalidArgument(label + ".value[" + std::to_string(i) + "] = " + ExactNumber(x) +
                                ": must be inside " + SearchLabel(i, names) + " [" +
-                               Num(bounds.lower[i]) + ", " + Num(bounds.upper[i]) + "]");
+                               ExactNumber(bounds.lower[i]) + ", " + ExactNumber(bounds.upper[i]) +
+                               "]");
       }
     }
   }
 
   // kMatlab parameters (checked whatever the variant, so a config is valid or not as a whole).
   if (!(min_neighbors_fraction > 0.0 && min_neighbors_fraction <= 1.0)) {
-    return Bad("min_neighbors_fraction", Num(min_neighbors_fraction), "must be in (0, 1]");
+    return Bad("min_neighbors_fraction", ExactNumber(min_neighbors_fraction), "must be in (0, 1]");
   }
   if (!(std::abs(inertia_min) <= kMaxWeight)) {
-    return Bad("inertia_min", Num(inertia_min), "must be in [-10, 10]");
+    return Bad("inertia_min", ExactNumber(inertia_min), "must be in [-10, 10]");
   }
   if (!(std::abs(inertia_max) <= kMaxWeight)) {
-    return Bad("inertia_max", Num(inertia_max), "must be in [-10, 10]");
+    return Bad("inertia_max", ExactNumber(inertia_max), "must be in [-10, 10]");
   }
   if (!(inertia_min <= inertia_max)) {
-    return Bad("inertia_min", Num(inertia_min),
-               "must be <= optimizer.inertia_max = " + Num(inertia_max));
+    return Bad("inertia_min", ExactNumber(inertia_min),
+               "must be <= optimizer.inertia_max = " + ExactNumber(inertia_max));
   }
   if (inertia_min < 0.0 && inertia_max > 0.0) {
-    return Bad("inertia_min", Num(inertia_min),
-               "must have the sign of optimizer.inertia_max = " + Num(inertia_max) +
+    return Bad("inertia_min", ExactNumber(inertia_min),
+               "must have the sign of optimizer.inertia_max = " + ExactNumber(inertia_max) +
                    " (MATLAB's InertiaRange may not mix signs)");
   }
   return Status::Ok();

@@ -11,16 +11,16 @@ namespace dptune {
 namespace {
 
 TEST(FieldErrorTest, NumbersAreTheShortestTextThatReadsBack) {
-  EXPECT_EQ(ShortestNumber(5.0), "5");
-  EXPECT_EQ(ShortestNumber(0.729), "0.729");
-  EXPECT_EQ(ShortestNumber(-1e-6), "-1e-06");
-  EXPECT_EQ(ShortestNumber(0.1), "0.1");  // %.17g gave 0.10000000000000001
-  EXPECT_EQ(ShortestNumber(1e300), "1e+300");
-  EXPECT_EQ(ShortestNumber(std::numeric_limits<double>::infinity()), "inf");
-  EXPECT_EQ(ShortestNumber(-std::numeric_limits<double>::infinity()), "-inf");
-  EXPECT_EQ(ShortestNumber(std::nan("")), "nan");
+  EXPECT_EQ(ExactNumber(5.0), "5");
+  EXPECT_EQ(ExactNumber(0.729), "0.729");
+  EXPECT_EQ(ExactNumber(-1e-6), "-1e-06");
+  EXPECT_EQ(ExactNumber(0.1), "0.1");  // %.17g gave 0.10000000000000001
+  EXPECT_EQ(ExactNumber(1e300), "1e+300");
+  EXPECT_EQ(ExactNumber(std::numeric_limits<double>::infinity()), "inf");
+  EXPECT_EQ(ExactNumber(-std::numeric_limits<double>::infinity()), "-inf");
+  EXPECT_EQ(ExactNumber(std::nan("")), "nan");
   for (double v : {0.1, 1.0 / 3.0, 6.02214076e23, 5e-324}) {
-    EXPECT_EQ(std::strtod(ShortestNumber(v).c_str(), nullptr), v) << ShortestNumber(v);
+    EXPECT_EQ(std::strtod(ExactNumber(v).c_str(), nullptr), v) << ExactNumber(v);
   }
 }
 
