@@ -1,14 +1,19 @@
-# dptune images (Debian 12). Build from the repository root:
-#   docker build -f docker/Dockerfile -t dptune .
-# The build stage runs the same scripts/bootstrap that CI runs; the runtime stage holds only the
+# dptune images (Debian 12). scripts/containers builds them and runs the compose deployment end to
+# end (docs/cluster.md); by hand, from the repository root, with Debian's client (docker.io):
+#   /usr/bin/docker build -f docker/Dockerfile -t dptune:0.1.0 .
+# Classic builder and BuildKit (DOCKER_BUILDKIT=1) both read the root .dockerignore. The build
+# stage runs scripts/bootstrap --build-only (the dptune target and its build dependencies, no
+# tests or test tools) into /build, outside the copied source; the runtime stage holds only the
 # dptune binary, its shared libraries (libddsc0debian brings the DDS Security plugins) and the
-# Cyclone DDS configs. Docker/BuildKit reads docker/Dockerfile.dockerignore (no build trees).
+# Cyclone DDS configs.
 
 FROM debian:12 AS build
 ENV DEBIAN_FRONTEND=noninteractive
+# The context has no .git: `dptune --version` names this commit (scripts/containers passes it).
+ARG DPTUNE_GIT_HASH=unknown
 WORKDIR /src
 COPY . .
-RUN apt-get update && BUILD_DIR=/src/build scripts/bootstrap
+RUN BUILD_DIR=/build scripts/bootstrap --build-only
 
 FROM debian:12-slim AS runtime
 ENV DEBIAN_FRONTEND=noninteractive
@@ -18,7 +23,7 @@ RUN apt-get update \
  && rm -rf /var/lib/apt/lists/* \
  && useradd --system --uid 10001 --home-dir /var/lib/dptune --create-home dptune \
  && install -d -o dptune -g dptune /var/lib/dptune/results /etc/dptune/pki
-COPY --from=build /src/build/bin/dptune /usr/local/bin/dptune
+COPY --from=build /build/bin/dptune /usr/local/bin/dptune
 COPY --from=build /src/docker/cyclonedds/ /etc/dptune/cyclonedds/
 COPY --from=build /src/configs/ /etc/dptune/configs/
 USER dptune
@@ -30,7 +35,8 @@ WORKDIR /var/lib/dptune
 ENV CYCLONEDDS_URI=file:///etc/dptune/cyclonedds/unicast-peers.xml
 VOLUME ["/var/lib/dptune/results"]
 # A process that answers --help has its binary and libraries: the cheapest honest liveness check
-# (a worker's DDS health shows in `dptune status` from any participant of the domain).
-HEALTHCHECK --interval=30s --timeout=5s --retries=3 CMD ["dptune", "--help"]
+# (a worker's DDS health shows in `dptune status` from any participant of the domain). Every 10 s
+# so that a new container is "healthy" 10 s after it starts (Docker 20.10 has no --start-interval).
+HEALTHCHECK --interval=10s --timeout=5s --retries=3 CMD ["dptune", "--help"]
 ENTRYPOINT ["dptune"]
 CMD ["--help"]

@@ -1,10 +1,12 @@
-# One coordinator and N workers on a bridge network:
-#   docker compose -f docker/compose.yaml up --scale worker=8 --exit-code-from coordinator
+# One coordinator and N workers on a bridge network (Debian's docker-compose 1.29, or Compose v2's
+# `docker compose` with the same arguments), from the repository root:
+#   docker-compose -p dptune -f docker/compose.yaml up --scale worker=8 --exit-code-from coordinator
 # Workers serve until they are stopped, so without --exit-code-from (which stops them when the
 # coordinator exits, and exits with its status) `up` does not end. Results land in the named
-# volume `results` (docker compose cp coordinator:/var/lib/dptune/results .); a coordinator that
-# is restarted continues its run from the checkpoint there (--resume-existing).
-name: dptune
+# volume `dptune_results` (docker cp dptune_coordinator_1:/var/lib/dptune/results .); a
+# coordinator that is restarted continues its run from the checkpoint there (--resume-existing).
+# No top-level `name:`: Compose 1.29 refuses it; the project name is -p's. scripts/containers
+# runs this deployment end to end (docs/cluster.md).
 
 services:
   coordinator:

@@ -6,7 +6,8 @@
 #   cli       the dptune binary run as a user would (real processes and files, no DDS run)
 #   dds       real coordinator/worker processes over DDS on loopback
 #   threads   in-process tests of the thread pools (also unit; ThreadSanitizer runs them)
-#   security, netns, docker, browser, peers: see tests/cluster, tests/report, tests/peers
+#   security, netns, docker, containers, browser, peers: see tests/cluster, tests/report,
+#             tests/peers
 #
 # Every test program is recorded with its labels in ${CMAKE_BINARY_DIR}/test_programs.txt
 # ("<target> <label;label>" per line): scripts/sanitize builds only the programs of the labels it

@@ -109,6 +109,13 @@ def compose():
     except yaml.YAMLError as e:
         out["errors"].append("compose.yaml: " + str(e))
         return
+    # Debian's docker-compose 1.29 refuses Compose v2's top-level keys ("'name' does not match
+    # any of the regexes: '^x-'"); the project name is given with -p instead.
+    for key in doc:
+        if key not in ("services", "volumes", "networks", "configs", "secrets") and \
+                not str(key).startswith("x-"):
+            out["errors"].append("compose.yaml: top-level key '%s' (docker-compose 1.29 refuses "
+                                 "it)" % key)
     services = doc.get("services") or {}
     if not services:
         out["errors"].append("compose.yaml: no services")

@@ -1,5 +1,5 @@
-// The container files (label docker). No Docker engine runs here, so this checks what can be
-// checked: docker/compose.yaml and docker/k8s/*.yaml parse (PyYAML, tests/cluster/docker_files.py)
+// The container files (label docker), checked without a Docker engine (the `containers` test,
+// scripts/containers, builds the image and runs the deployment): docker/compose.yaml and docker/k8s/*.yaml parse (PyYAML, tests/cluster/docker_files.py)
 // and are consistent (peers name a headless service of exactly the coordinator, volumes and
 // networks declared, selectors match); every dptune command and flag they run exists (`dptune
 // <sub> --help`); every /etc/dptune path they use is COPYed from an existing repository path;
@@ -147,12 +147,16 @@ TEST_F(DockerFilesTest, ImagePathsAndCopySourcesExistInTheRepository) {
     const std::string source = c["source"];
     EXPECT_TRUE(fs::exists(kRoot + "/" + source)) << c["where"] << ": " << source;
   }
-  // The build stage runs the bootstrap CI runs; the context leaves out local build trees.
+  // The build stage runs bootstrap's build-only mode into a directory outside the copied source;
+  // the context leaves out local build trees, for the classic builder too (a .dockerignore next
+  // to the Dockerfile is read by BuildKit only).
   const std::string dockerfile = Slurp(kRoot + "/docker/Dockerfile");
-  EXPECT_NE(dockerfile.find("scripts/bootstrap"), std::string::npos);
-  EXPECT_TRUE(fs::exists(kRoot + "/scripts/bootstrap"));
-  const std::string ignore = Slurp(kRoot + "/docker/Dockerfile.dockerignore");
-  EXPECT_NE(ignore.find("build*/"), std::string::npos) << "build trees would enter the context";
+  EXPECT_NE(dockerfile.find("BUILD_DIR=/build scripts/bootstrap --build-only"), std::string::npos);
+  EXPECT_NE(Slurp(kRoot + "/scripts/bootstrap").find("--build-only)"), std::string::npos);
+  EXPECT_FALSE(fs::exists(kRoot + "/docker/Dockerfile.dockerignore"))
+      << "BuildKit would read it instead of the root .dockerignore";
+  const std::string ignore = Slurp(kRoot + "/.dockerignore");
+  EXPECT_NE(ignore.find("\nbuild*\n"), std::string::npos) << "build trees would enter the context";
   EXPECT_NE(dockerfile.find("USER dptune"), std::string::npos) << "runs as root";
   EXPECT_NE(dockerfile.find("ENTRYPOINT [\"dptune\"]"), std::string::npos);
 }
