@@ -21,7 +21,8 @@ RUN apt-get update \
  && apt-get install -y --no-install-recommends \
       libprotobuf32 libspdlog1.10 libfmt9 libddsc0debian ca-certificates procps \
  && rm -rf /var/lib/apt/lists/* \
- && useradd --system --uid 10001 --home-dir /var/lib/dptune --create-home dptune \
+ && groupadd --system --gid 10001 dptune \
+ && useradd --system --uid 10001 --gid 10001 --home-dir /var/lib/dptune --create-home dptune \
  && install -d -o dptune -g dptune /var/lib/dptune/results /etc/dptune/pki
 COPY --from=build /build/bin/dptune /usr/local/bin/dptune
 COPY --from=build /src/docker/cyclonedds/ /etc/dptune/cyclonedds/
