@@ -12,6 +12,8 @@
 #include "common/files.hpp"
 #include "common/run_id.hpp"
 #include "coordinator/pso/pareto.hpp"
+#include "coordinator/results/best_record.hpp"
+#include "coordinator/results/pareto_csv.hpp"
 
 namespace dptune::app {
 namespace {
@@ -75,16 +77,12 @@ void PrintText(const nlohmann::json& j) {
 // A multi-objective run: the member of DIR/pareto.csv that minimises the weighted sum of the
 // objectives, each normalised to the front's range (the rule best.json's own pick uses, with
 // equal weights). Fills j's gains and cost, and adds "objective_values" and "weights".
-Status PickFromFront(const BestCommandOptions& o, nlohmann::json& j) {
+Status PickFromFront(const BestCommandOptions& o, const std::vector<std::string>& objective_names,
+                     nlohmann::json& j) {
   const std::string path = (std::filesystem::path(o.dir) / "pareto.csv").string();
-  auto text = ReadFile(path);
-  if (!text.ok()) {
+  if (!std::filesystem::exists(path)) {
     return InvalidArgument(path + ": cannot read: --weights picks from the Pareto front of a "
                                   "multi-objective run (cost.objectives)");
-  }
-  std::vector<std::string> objective_names;
-  if (j.contains("objectives") && j["objectives"].is_array()) {
-    for (const auto& n : j["objectives"]) objective_names.push_back(n.get<std::string>());
   }
   if (objective_names.size() < 2) {
     return InvalidArgument(o.dir + "/best.json: not a multi-objective run (no \"objectives\" list)");
@@ -100,35 +98,15 @@ Status PickFromFront(const BestCommandOptions& o, nlohmann::json& j) {
     sum += w;
   }
   if (!(sum > 0.0)) return InvalidArgument("--weights: at least one must be > 0");
-  std::istringstream in(*text);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> header;
-  {
-    std::istringstream h(line);
-    for (std::string c; std::getline(h, c, ',');) header.push_back(c);
-  }
+  auto file = results::ReadParetoCsv(path, objective_names);
+  if (!file.ok()) return file.status();
   const size_t k = objective_names.size();
-  if (header.size() < k + 2) return InvalidArgument(path + ": unexpected header: " + line);
-  const size_t dimension = header.size() - 1 - k;
   pso::ParetoArchive front(1u << 20);
-  int row = 1;
-  while (std::getline(in, line)) {
-    ++row;
-    std::vector<double> f;
-    std::istringstream r(line);
-    for (std::string c; std::getline(r, c, ',');) f.push_back(std::strtod(c.c_str(), nullptr));
-    if (f.size() != header.size()) {
-      return InvalidArgument(path + ":" + std::to_string(row) + ": " + std::to_string(f.size()) +
-                             " fields, the header has " + std::to_string(header.size()));
-    }
-    front.Insert({std::vector<double>(f.begin() + 1, f.begin() + 1 + static_cast<long>(dimension)),
-                  std::vector<double>(f.begin() + 1 + static_cast<long>(dimension), f.end())});
-  }
+  for (results::ParetoMember& m : file->members) front.Insert({m.gains, m.objectives});
   if (front.empty()) return InvalidArgument(path + ": the front is empty");
   const pso::ParetoPoint& pick = front.PickByWeights(o.weights);
   j["gains"] = nlohmann::json::object();
-  for (size_t d = 0; d < dimension; ++d) j["gains"][header[1 + d]] = pick.position[d];
+  for (size_t d = 0; d < file->gain_names.size(); ++d) j["gains"][file->gain_names[d]] = pick.position[d];
   j["cost"] = pick.objectives[0];
   j["objective_values"] = nlohmann::json::object();
   for (size_t i = 0; i < k; ++i) j["objective_values"][objective_names[i]] = pick.objectives[i];
@@ -137,18 +115,15 @@ Status PickFromFront(const BestCommandOptions& o, nlohmann::json& j) {
 }
 
 int BestFromDir(const BestCommandOptions& o) {
-  const std::string path = (std::filesystem::path(o.dir) / "best.json").string();
-  auto text = ReadFile(path);
-  if (!text.ok()) return Fail(InvalidArgument(path + ": cannot read (is " + o.dir +
-                                              " a results directory?)"));
-  nlohmann::json j = nlohmann::json::parse(*text, nullptr, false);
-  if (j.is_discarded() || !j.is_object()) return Fail(InvalidArgument(path + ": not JSON"));
-  if (!o.run_id.empty() && j.value("run_id", std::string()) != o.run_id) {
-    return Fail(InvalidArgument(path + ": holds run " + j.value("run_id", std::string()) +
-                                ", not " + o.run_id));
+  auto best = results::ReadBestRecord((std::filesystem::path(o.dir) / "best.json").string());
+  if (!best.ok()) return Fail(best.status());
+  if (!o.run_id.empty() && best->run_id != o.run_id) {
+    return Fail(InvalidArgument(o.dir + "/best.json: holds run " + best->run_id + ", not " +
+                                o.run_id));
   }
+  nlohmann::json j = results::ToJson(*best);
   if (!o.weights.empty()) {
-    if (Status s = PickFromFront(o, j); !s.ok()) return Fail(s);
+    if (Status s = PickFromFront(o, best->objectives, j); !s.ok()) return Fail(s);
   }
   if (o.json) {
     nlohmann::json out;

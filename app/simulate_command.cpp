@@ -12,6 +12,7 @@
 #include "common/files.hpp"
 #include "common/logging.hpp"
 #include "config/config.hpp"
+#include "coordinator/results/best_record.hpp"
 #include "coordinator/scoring.hpp"
 #include "report/run_report.hpp"
 #include "worker/episode_summary.hpp"
@@ -46,23 +47,13 @@ sim::Trajectory OnSampleGrid(const sim::Trajectory& tr, double sample_dt_s) {
 // double), for ApplyGainAssignments: `simulate --best DIR` scores exactly the gains run recorded.
 Expected<std::string> BestGainsOf(const std::string& dir) {
   const std::string path = (std::filesystem::path(dir) / "best.json").string();
-  auto text = ReadFile(path);
-  if (!text.ok()) {
-    return InvalidArgument(path + ": cannot read (is " + dir + " a results directory?)");
-  }
-  const nlohmann::json j = nlohmann::json::parse(*text, nullptr, false);
-  if (j.is_discarded() || !j.is_object() || !j.contains("gains") || !j["gains"].is_object()) {
-    return InvalidArgument(path + ": not a best.json with a \"gains\" object");
-  }
+  auto best = results::ReadBestRecord(path);
+  if (!best.ok()) return best.status();
+  if (best->gains.empty()) return InvalidArgument(path + ": \"gains\" is empty");
   std::string assignments;
-  for (const auto& [name, value] : j["gains"].items()) {
-    if (!value.is_number()) {
-      return InvalidArgument(path + ": gains." + name + " is not a number (the run has no best "
-                             "yet?)");
-    }
-    assignments += (assignments.empty() ? "" : ",") + name + "=" + ExactNumber(value.get<double>());
+  for (const auto& [name, value] : best->gains) {
+    assignments += (assignments.empty() ? "" : ",") + name + "=" + ExactNumber(value);
   }
-  if (assignments.empty()) return InvalidArgument(path + ": \"gains\" is empty");
   return assignments;
 }
 

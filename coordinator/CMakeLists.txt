@@ -1,4 +1,5 @@
 add_subdirectory(pso)
+add_subdirectory(results)
 
 # The tuning run: evaluators (in-process, cache), the run loop, checkpoints, results, the live
 # progress line.
@@ -7,7 +8,8 @@ add_library(dptune_coordinator STATIC
   checkpoint_file.cpp gain_sets.cpp progress.cpp)
 target_include_directories(dptune_coordinator PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dptune_coordinator
-  PUBLIC dptune::pso dptune::episode dptune::config dptune::checkpoint_proto Threads::Threads
+  PUBLIC dptune::pso dptune::episode dptune::config dptune::results dptune::checkpoint_proto
+    Threads::Threads
   PRIVATE dptune_warnings)
 add_library(dptune::coordinator ALIAS dptune_coordinator)
 dptune_fuzz_instrument(dptune_coordinator)  # config_fuzz (run set-up), checkpoint_fuzz (loader)

@@ -151,54 +151,26 @@ nlohmann::json CasesToJson(const GainSetScore& score, const Scoring& scoring) {
   return cases;
 }
 
-std::string EvaluationsHeader(const RunSetup& setup) {
-  std::string header = "iteration,particle";
-  for (const std::string& n : setup.names) header += "," + n;
-  header += ",cost,status,cached,worker";
+results::EvaluationsCsv EvaluationsCsvOf(const RunSetup& setup) {
+  std::vector<std::string> cases;
   if (setup.scenarios.size() > 1) {
-    for (const ScenarioSpec& s : setup.scenarios) header += ",cost_" + s.name;
+    for (const ScenarioSpec& s : setup.scenarios) cases.push_back(s.name);
   }
+  std::vector<std::string> objectives;
   if (setup.multi_objective()) {
-    for (Objective o : setup.objectives) header += "," + std::string(ToString(o));
+    for (Objective o : setup.objectives) objectives.emplace_back(ToString(o));
   }
-  if (setup.constrained()) header += ",violation";
-  return header;
+  return results::EvaluationsCsv(setup.names, std::move(cases), std::move(objectives),
+                                 setup.constrained());
 }
 
-void AppendEvaluationRow(std::string& row, const RunSetup& setup, int iteration, size_t particle,
-                         const std::vector<double>& values, const ScoredCandidate& scored) {
-  row += std::to_string(iteration);
-  row += ',';
-  row += std::to_string(particle);
-  for (double v : values) {
-    row += ',';
-    AppendExactNumber(row, v);
-  }
-  row += ',';
-  AppendExactNumber(row, scored.objectives[0]);
-  row += ',';
-  row += sim::ToString(scored.status);
-  row += scored.cached ? ",1," : ",0,";
-  row += scored.worker;
-  if (setup.scenarios.size() > 1) {
-    for (double v : scored.per_scenario) {
-      row += ',';
-      AppendExactNumber(row, v);
-    }
-  }
-  if (setup.multi_objective()) {
-    for (double v : scored.objectives) {
-      row += ',';
-      AppendExactNumber(row, v);
-    }
-  }
-  if (setup.constrained()) {
-    row += ',';
-    AppendExactNumber(row, scored.violation);
-  }
-  row += '\n';
+results::EvaluationRowView EvaluationRowOf(int iteration, size_t particle,
+                                           const std::vector<double>& values,
+                                           const ScoredCandidate& scored) {
+  return {iteration,      particle,           values,            scored.objectives[0],
+          scored.status,  scored.cached,      scored.worker,     scored.per_scenario,
+          scored.objectives, scored.violation};
 }
-
 
 nlohmann::json GainSetScoreToJson(const GainSetScore& score, const Scoring& scoring) {
   nlohmann::json j;

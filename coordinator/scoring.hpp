@@ -8,6 +8,7 @@
 
 #include "common/field_error.hpp"  // ExactNumber, AppendExactNumber
 #include "coordinator/evaluator.hpp"
+#include "coordinator/results/evaluations_csv.hpp"
 #include <span>
 
 #include <nlohmann/json.hpp>
@@ -90,11 +91,13 @@ nlohmann::json GainSetScoreToJson(const GainSetScore& score, const Scoring& scor
 /// name is refused, listing the cases of `source`.
 Status SelectCase(const std::string& name, const std::string& source, Scoring& scoring);
 
-/// evaluations.csv: "iteration,particle,<gains>,cost,status,cached,worker" and, when the run has
-/// several scenarios, one column per scenario with its cost; several objectives: one column each.
-std::string EvaluationsHeader(const RunSetup& setup);
-/// One row, appended to row (the run loop formats an iteration's rows into one buffer).
-void AppendEvaluationRow(std::string& row, const RunSetup& setup, int iteration, size_t particle,
-                         const std::vector<double>& values, const ScoredCandidate& scored);
+/// The layout of this run's evaluations.csv (coordinator/results/evaluations_csv.hpp): its gains,
+/// a cost column per case when it has several, a column per objective when it has several, the
+/// violation when it is constrained.
+results::EvaluationsCsv EvaluationsCsvOf(const RunSetup& setup);
+/// A scored candidate as a row of it (views of `values` and `scored`, which must outlive it).
+results::EvaluationRowView EvaluationRowOf(int iteration, size_t particle,
+                                           const std::vector<double>& values,
+                                           const ScoredCandidate& scored);
 
 }  // namespace dptune

@@ -26,6 +26,8 @@
 #include "coordinator/caching_evaluator.hpp"
 #include "coordinator/checkpoint_file.hpp"
 #include "coordinator/pso/swarm_state_proto.hpp"
+#include "coordinator/results/best_record.hpp"
+#include "coordinator/results/pareto_csv.hpp"
 #include "coordinator/scoring.hpp"
 #include "worker/episode_summary.hpp"
 #include "worker/sim/gains.hpp"
@@ -43,12 +45,6 @@ std::string Exact(double v) { return ExactNumber(v); }
 // A swarm cost as outputs show a cost: an infeasible candidate's (kInfeasibleCost and above) as
 // +inf, "no feasible candidate" (its violation is shown apart).
 double FeasibleCost(double swarm_cost) { return IsInfeasibleCost(swarm_cost) ? kInfinity : swarm_cost; }
-
-nlohmann::json GainsJson(const std::vector<std::string>& names, const std::vector<double>& values) {
-  nlohmann::json j = nlohmann::json::object();
-  for (size_t i = 0; i < names.size() && i < values.size(); ++i) j[names[i]] = values[i];
-  return j;
-}
 
 // The length and FNV-1a of a CSV's bytes so far. The run's thread keeps it as it hands rows to
 // the writer, and each checkpoint records it (Checkpoint.history_csv / evaluations_csv), so that
@@ -292,15 +288,6 @@ Status SubmitIteration(BackgroundWriter& writer, CsvAppender& evaluations_csv,
   });
 }
 
-std::optional<sim::EpisodeStatus> ParseStatus(const std::string& text) {
-  for (auto status : {sim::EpisodeStatus::kOk, sim::EpisodeStatus::kDiverged,
-                      sim::EpisodeStatus::kNonFinite, sim::EpisodeStatus::kStepSizeUnderflow,
-                      sim::EpisodeStatus::kTooManySteps, sim::EpisodeStatus::kPruned}) {
-    if (text == sim::ToString(status)) return status;
-  }
-  return std::nullopt;
-}
-
 // Refills the evaluation cache from evaluations.csv after a resume, so that a resumed run
 // simulates (and counts cache hits) exactly as the uninterrupted one. The file keeps the ISE of
 // every (candidate, scenario), so this works for ISE runs (the paper's), and every objective of a
@@ -308,39 +295,25 @@ std::optional<sim::EpisodeStatus> ParseStatus(const std::string& text) {
 // over several scenarios) the resumed run simulates again (same results, fewer cache hits). Rows
 // that do not parse are skipped: the cache only saves work, it never decides a result.
 void RefillCache(const std::string& path, const RunSetup& setup, CachingEvaluator& cache) {
-  const size_t dimension = setup.names.size();
   const size_t scenarios = setup.scenarios.size();
   const bool all_objectives = setup.multi_objective() && scenarios == 1;
   if (setup.objectives != std::vector<Objective>{Objective::kIse} && !all_objectives) return;
   // A row keeps the candidate's total violation, not each case's: a constrained run simulates
   // again after a resume (the same results, fewer cache hits).
   if (setup.constrained()) return;
-  const size_t objective_fields = setup.multi_objective() ? setup.objectives.size() : 0;
-  const size_t expected_fields =
-      dimension + 6 + (scenarios > 1 ? scenarios : 0) + objective_fields;
+  const results::EvaluationsCsv layout = EvaluationsCsvOf(setup);
   std::ifstream in(path);
   std::string line;
   std::getline(in, line);  // header
   while (std::getline(in, line)) {
-    std::vector<std::string> fields;
-    std::stringstream row(line);
-    for (std::string field; std::getline(row, field, ',');) fields.push_back(field);
-    if (fields.size() != expected_fields) continue;
-    std::vector<double> values(dimension);
-    char* end = nullptr;
-    bool ok = true;
-    for (size_t d = 0; d < dimension && ok; ++d) {
-      values[d] = std::strtod(fields[2 + d].c_str(), &end);
-      ok = end != fields[2 + d].c_str() && *end == '\0';
-    }
-    const auto status = ParseStatus(fields[dimension + 3]);
-    if (!ok || !status) continue;
+    auto row = layout.ParseRow(line);
+    if (!row.ok()) continue;
     if (all_objectives) {
       // One scenario: the row's status is the episode's, its objective columns its values.
       CandidateEvaluation e;
-      e.status = *status;
+      e.status = row->status;
       for (size_t k = 0; k < setup.objectives.size(); ++k) {
-        const double v = std::strtod(fields[dimension + 6 + k].c_str(), &end);
+        const double v = row->objectives[k];
         switch (setup.objectives[k]) {
           case Objective::kIse: e.ise = v; break;
           case Objective::kIae: e.iae = v; break;
@@ -350,76 +323,62 @@ void RefillCache(const std::string& path, const RunSetup& setup, CachingEvaluato
       }
       e.cost = e.status == sim::EpisodeStatus::kOk ? e.ise
                                                    : std::numeric_limits<double>::infinity();
-      e.worker = fields[dimension + 5];
-      cache.Insert({values, 0}, e);
+      e.worker = row->worker;
+      cache.Insert({row->gains, 0}, e);
       continue;
     }
     // A pruned row's finite costs are lower bounds (each case's, where it stopped or ended): they
     // go back as pruned entries, as the live cache keeps them (CachingEvaluator::MarkPruned).
-    const bool pruned = *status == sim::EpisodeStatus::kPruned;
+    const bool pruned = row->status == sim::EpisodeStatus::kPruned;
     for (size_t s = 0; s < scenarios; ++s) {
-      const std::string& cost = fields[scenarios > 1 ? dimension + 6 + s : dimension + 2];
       CandidateEvaluation e;
-      e.cost = std::strtod(cost.c_str(), &end);
+      e.cost = scenarios > 1 ? row->case_costs[s] : row->cost;
       e.status = std::isfinite(e.cost)
                      ? (pruned ? sim::EpisodeStatus::kPruned : sim::EpisodeStatus::kOk)
-                 : *status != sim::EpisodeStatus::kOk && !pruned ? *status
-                                                                 : sim::EpisodeStatus::kDiverged;
+                 : row->status != sim::EpisodeStatus::kOk && !pruned ? row->status
+                                                                     : sim::EpisodeStatus::kDiverged;
       e.ise = e.cost;
-      e.worker = fields[dimension + 5];
-      cache.Insert({values, static_cast<int>(s)}, e);
+      e.worker = row->worker;
+      cache.Insert({row->gains, static_cast<int>(s)}, e);
     }
   }
 }
 
-nlohmann::json BestJson(const TuningResult& r, const RunSetup& setup, bool finished) {
-  nlohmann::json j;
-  j["run_id"] = r.run_id;
-  j["cost"] = NumberOrNull(r.best_cost);
-  j["gains"] = GainsJson(r.names, r.best_position);
-  j["iterations"] = r.iterations;
-  j["evaluations"] = r.evaluations;
-  j["cache_hits"] = r.cache_hits;  // episodes answered by the cache
+results::BestRecord MakeBestRecord(const TuningResult& r, const RunSetup& setup, bool finished) {
+  results::BestRecord b;
+  b.run_id = r.run_id;
+  b.cost = r.best_cost;
+  for (size_t i = 0; i < r.names.size() && i < r.best_position.size(); ++i) {
+    b.gains.emplace_back(r.names[i], r.best_position[i]);
+  }
+  b.iterations = r.iterations;
+  b.evaluations = r.evaluations;
+  b.cache_hits = r.cache_hits;
   // Episodes: one per (candidate, scenario); cache hits count episodes too.
-  const int64_t episodes = r.evaluations * static_cast<int64_t>(setup.scenarios.size());
-  j["episodes"] = episodes;
-  j["simulated"] = episodes - r.cache_hits;
-  j["rhs_evaluations"] = r.rhs_evaluations;  // of the episodes simulated
-  j["episodes_pruned"] = r.episodes_pruned;  // simulated episodes stopped at their cost bound
-  nlohmann::json scenarios = nlohmann::json::array();
-  for (const ScenarioSpec& s : setup.scenarios) scenarios.push_back(s.name);
-  j["scenarios"] = scenarios;
-  j["aggregation"] = std::string(ToString(setup.aggregation));
-  nlohmann::json objectives = nlohmann::json::array();
-  for (Objective o : setup.objectives) objectives.push_back(std::string(ToString(o)));
-  j["objectives"] = objectives;
-  j["stop_reason"] = finished ? std::string(pso::ToString(r.stop_reason)) : "running";
-  // Gains of the best on a bound of the box (name -> "lower" / "upper"); {} when none.
-  j["at_bounds"] = nlohmann::json::object();
-  for (const GainAtBound& g : r.at_bounds) j["at_bounds"][g.name] = g.side;
+  b.episodes = r.evaluations * static_cast<int64_t>(setup.scenarios.size());
+  b.simulated = b.episodes - r.cache_hits;
+  b.rhs_evaluations = r.rhs_evaluations;
+  b.episodes_pruned = r.episodes_pruned;
+  for (const ScenarioSpec& s : setup.scenarios) b.scenarios.push_back(s.name);
+  b.aggregation = std::string(ToString(setup.aggregation));
+  for (Objective o : setup.objectives) b.objectives.push_back(std::string(ToString(o)));
+  b.stop_reason = finished ? std::string(pso::ToString(r.stop_reason)) : "running";
+  for (const GainAtBound& g : r.at_bounds) b.at_bounds.emplace_back(g.name, g.side);
   // The best's cost per case, once the run has finished (scored with the final metrics).
-  if (!r.best_cases.empty()) {
-    j["cases"] = nlohmann::json::array();
-    for (const auto& [name, cost] : r.best_cases) {
-      j["cases"].push_back({{"name", name}, {"cost", NumberOrNull(cost)}});
-    }
-  }
-  // Stop criteria that resumes changed, oldest first; [] when none.
-  j["stop_criteria_changes"] = nlohmann::json::array();
+  for (const auto& [name, cost] : r.best_cases) b.cases.push_back({name, cost});
   for (const StopCriterionChange& c : r.stop_criteria_changes) {
-    j["stop_criteria_changes"].push_back(
-        {{"iteration", c.iteration}, {"field", c.field}, {"from", c.from}, {"to", c.to}});
+    b.stop_criteria_changes.push_back({c.iteration, c.field, c.from, c.to});
   }
-  if (!r.stop_detail.empty()) j["stop_detail"] = r.stop_detail;
-  if (setup.constrained()) j["constraints"] = r.constraints;
-  j["seed"] = r.seed;
-  j["elapsed_s"] = r.elapsed_s;
-  j["evaluator"] = r.evaluator;
-  j["config_hash"] = std::to_string(setup.config_hash);
-  j["controller"] = sim::ToString(setup.episode.controller.kind);
+  b.stop_detail = r.stop_detail;
+  if (setup.constrained()) b.constraints = r.constraints;
+  b.seed = r.seed;
+  b.elapsed_s = r.elapsed_s;
+  b.evaluator = r.evaluator;
+  b.config_hash = std::to_string(setup.config_hash);
+  b.controller = sim::ToString(setup.episode.controller.kind);
   // An unfinished run that a signal stopped (its process ended) is "interrupted", not "running".
-  j["state"] = finished ? "finished" : r.stop_detail == "interrupted" ? "interrupted" : "running";
-  return j;
+  b.state = finished ? "finished" : r.stop_detail == "interrupted" ? "interrupted" : "running";
+  return b;
 }
 
 // The baseline (the config's own gains) and the best, each scored exactly as the run scores a
@@ -728,7 +687,7 @@ Status StartResultsFiles(const fs::path& dir, const RunSetup& setup, const Start
         checkpoint.has_history_csv() ? &checkpoint.history_csv() : nullptr, started.iteration());
     if (!history_kept.ok()) return history_kept.status();
     auto evaluations_kept = CheckCsv(
-        evaluations_path, EvaluationsHeader(setup),
+        evaluations_path, EvaluationsCsvOf(setup).Header(),
         checkpoint.has_evaluations_csv() ? &checkpoint.evaluations_csv() : nullptr,
         started.iteration());
     if (!evaluations_kept.ok()) return evaluations_kept.status();
@@ -761,14 +720,14 @@ Status StartResultsFiles(const fs::path& dir, const RunSetup& setup, const Start
         !s.ok()) {
       return s;
     }
-    return evaluations_csv.Open(evaluations_path, EvaluationsHeader(setup), true,
+    return evaluations_csv.Open(evaluations_path, EvaluationsCsvOf(setup).Header(), true,
                                 evaluations_kept->digest());
   }
   if (Status s = WriteRunConfig(dir, setup); !s.ok()) return s;
   if (Status s = history.Open((dir / "history.csv").string(), history_header, false); !s.ok()) {
     return s;
   }
-  return evaluations_csv.Open((dir / "evaluations.csv").string(), EvaluationsHeader(setup), false);
+  return evaluations_csv.Open((dir / "evaluations.csv").string(), EvaluationsCsvOf(setup).Header(), false);
 }
 
 }  // namespace
@@ -831,6 +790,7 @@ IterationReport FinalReport(const TuningResult& result, const RunSetup& setup, i
 Expected<TuningResult> RunParetoTuning(const RunSetup& setup, Evaluator& inner,
                                        const TuningRunOptions& options, RunObserver* observer) {
   const fs::path dir(options.output_dir);
+  const results::EvaluationsCsv evaluations_layout = EvaluationsCsvOf(setup);
   const std::string checkpoint_path = (dir / "checkpoint.pb").string();
   TuningResult result;
   result.run_id = options.run_id;
@@ -878,7 +838,7 @@ Expected<TuningResult> RunParetoTuning(const RunSetup& setup, Evaluator& inner,
     for (size_t i = 0; i < candidates.size(); ++i) {
       objectives.push_back((*scored)[i].objectives);
       result.rhs_evaluations += (*scored)[i].rhs_evaluations;
-      AppendEvaluationRow(rows, setup, iteration, i, candidates[i], (*scored)[i]);
+      evaluations_layout.AppendRow(rows, EvaluationRowOf(iteration, i, candidates[i], (*scored)[i]));
       if (std::isfinite((*scored)[i].objectives[0])) {
         sum += (*scored)[i].objectives[0];
         ++finite;
@@ -938,17 +898,13 @@ Expected<TuningResult> RunParetoTuning(const RunSetup& setup, Evaluator& inner,
   std::sort(front.begin(), front.end(), [](const auto& a, const auto& b) {
     return a.objectives[0] < b.objectives[0];
   });
-  std::string pareto = "index";
-  for (const std::string& n : setup.names) pareto += "," + n;
-  for (Objective o : setup.objectives) pareto += "," + std::string(ToString(o));
-  pareto += "\n";
-  for (size_t i = 0; i < front.size(); ++i) {
-    pareto += std::to_string(i);
-    for (double v : front[i].position) pareto += "," + Exact(v);
-    for (double v : front[i].objectives) pareto += "," + Exact(v);
-    pareto += "\n";
+  results::ParetoFront pareto{setup.names, {}, {}};
+  for (Objective o : setup.objectives) pareto.objective_names.emplace_back(ToString(o));
+  for (const pso::ParetoPoint& p : front) pareto.members.push_back({p.position, p.objectives});
+  if (Status s = WriteFileAtomically((dir / "pareto.csv").string(), results::ParetoCsvText(pareto));
+      !s.ok()) {
+    return s;
   }
-  if (Status s = WriteFileAtomically((dir / "pareto.csv").string(), pareto); !s.ok()) return s;
 
   const bool finished = result.stop_reason != pso::StopReason::kNone;
   std::vector<double> weights(setup.objectives.size(), 1.0 / setup.objectives.size());
@@ -970,12 +926,10 @@ Expected<TuningResult> RunParetoTuning(const RunSetup& setup, Evaluator& inner,
   if (finished && options.final_metrics && !result.best_position.empty()) {
     scores = FinalizeScores(setup, result);
   }
-  nlohmann::json best = BestJson(result, setup, finished);
-  best["pareto_size"] = front.size();
-  best["pick_weights"] = weights;
-  if (Status s = WriteFileAtomically((dir / "best.json").string(), best.dump(2) + "\n"); !s.ok()) {
-    return s;
-  }
+  results::BestRecord best = MakeBestRecord(result, setup, finished);
+  best.pareto_size = static_cast<int64_t>(front.size());
+  best.pick_weights = weights;
+  if (Status s = results::WriteBestRecord((dir / "best.json").string(), best); !s.ok()) return s;
   if (scores) {
     if (Status s = WriteFinalMetrics(dir, setup, *scores); !s.ok()) return s;
   }
@@ -988,6 +942,7 @@ Expected<TuningResult> RunParetoTuning(const RunSetup& setup, Evaluator& inner,
 Expected<TuningResult> RunTuning(const RunSetup& setup, Evaluator& inner,
                                  const TuningRunOptions& options, RunObserver* observer) {
   const fs::path dir(options.output_dir);
+  const results::EvaluationsCsv evaluations_layout = EvaluationsCsvOf(setup);
   // Trajectories (~6 MB), evaluations.csv (~100 B per evaluation) and checkpoints: 64 MiB covers
   // long runs; less is refused before any work is done.
   constexpr uint64_t kMinFreeBytes = 64ull << 20;
@@ -1076,7 +1031,7 @@ Expected<TuningResult> RunTuning(const RunSetup& setup, Evaluator& inner,
           cached.MarkPruned({candidates[i], static_cast<int>(s)});
         }
       }
-      AppendEvaluationRow(rows, setup, iteration, i, candidates[i], c);
+      evaluations_layout.AppendRow(rows, EvaluationRowOf(iteration, i, candidates[i], c));
     }
     swarm->Tell(costs);
     evaluations += static_cast<int64_t>(candidates.size());
@@ -1150,8 +1105,8 @@ Expected<TuningResult> RunTuning(const RunSetup& setup, Evaluator& inner,
     scores = FinalizeScores(setup, result);
     if (result.best_violation > 0.0) result.best_cost = scores->best.cost();
   }
-  if (Status s = WriteFileAtomically((dir / "best.json").string(),
-                                     BestJson(result, setup, finished).dump(2) + "\n");
+  if (Status s = results::WriteBestRecord((dir / "best.json").string(),
+                                          MakeBestRecord(result, setup, finished));
       !s.ok()) {
     return s;
   }

@@ -1,6 +1,7 @@
 // Hostile and mistaken input, as issue 12 tried it: every case is a real `dptune` process that must
 // end with exit 2 and a message naming what is wrong, never a signal, a hang or a changed value.
 #include <signal.h>
+#include <sys/wait.h>
 
 #include <chrono>
 #include <cstdlib>
@@ -279,8 +280,48 @@ TEST(CommandLineTest, BootstrapHelpIsItsUsage) {
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_EQ(text.rfind("Installs what dptune needs", 0), 0u) << text;
   EXPECT_THAT(text, HasSubstr("scripts/bootstrap --test"));
+  EXPECT_THAT(text, HasSubstr("scripts/bootstrap --build-only"));
   EXPECT_THAT(text, Not(HasSubstr("set -euo"))) << text;
   EXPECT_THAT(text, Not(HasSubstr("#"))) << text;
+  const std::string bootstrap = std::string(DPTUNE_SOURCE_DIR) + "/scripts/bootstrap";
+  const int both = std::system((bootstrap + " --test --build-only 2> " + dir + "/err").c_str());
+  EXPECT_TRUE(WIFEXITED(both) && WEXITSTATUS(both) == 2) << "--test --build-only: " << both;
+  // scripts/containers answers --help and refuses an unknown argument before it needs root.
+  const std::string containers = std::string(DPTUNE_SOURCE_DIR) + "/scripts/containers";
+  ASSERT_EQ(std::system((containers + " --help > " + dir + "/out").c_str()), 0);
+  std::ifstream help(dir + "/out");
+  const std::string usage((std::istreambuf_iterator<char>(help)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(usage.rfind("Builds the dptune container image", 0), 0u) << usage;
+  EXPECT_THAT(usage, HasSubstr("scripts/containers --build-only"));
+  const int bad = std::system((containers + " --bogus 2> " + dir + "/err").c_str());
+  EXPECT_TRUE(WIFEXITED(bad) && WEXITSTATUS(bad) == 2) << "--bogus: " << bad;
+  fs::remove_all(dir);
+}
+
+// A results directory whose best.json is damaged: `best --dir` and `simulate --best` refuse it
+// (exit 2) naming the file and the field, not a generic "not a best.json".
+TEST(BadBestFileTest, BestAndSimulateNameTheFileAndTheField) {
+  const std::string dir = FreshDir("bad-best");
+  std::ofstream(dir + "/c.textproto") << "search { name: \"kq1\" lower: 0.1 upper: 10 }\n";
+  std::ofstream(dir + "/best.json")
+      << R"({"run_id": "r1", "cost": 3.5, "gains": {"kq1": "ten"}, "iterations": 2,
+             "evaluations": 8})";
+  for (const std::string& args :
+       {"best --dir " + dir, "simulate -c " + dir + "/c.textproto --best " + dir}) {
+    const CliResult r = RunDptune(args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
+    EXPECT_THAT(r.err, HasSubstr(dir + "/best.json: gains.kq1: not a number")) << args;
+  }
+  std::ofstream(dir + "/best.json") << R"({"run_id": "r1", "cost": 3.5, "gains": {"kq1": 2},
+                                         "evaluations": 8})";
+  const CliResult no_iterations = RunDptune("best --dir " + dir);
+  EXPECT_EQ(no_iterations.exit_code, 2);
+  EXPECT_THAT(no_iterations.err, HasSubstr(dir + "/best.json: iterations: missing"));
+  fs::remove(dir + "/best.json");
+  const CliResult missing = RunDptune("best --dir " + dir);
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_THAT(missing.err, HasSubstr(dir + "/best.json: cannot read (is " + dir +
+                                     " a results directory?)"));
   fs::remove_all(dir);
 }
 

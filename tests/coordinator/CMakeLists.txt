@@ -25,6 +25,7 @@ if(DPTUNE_WITH_DDS)
   dptune_add_test(coordinator_run_status_publisher_test SOURCES run_status_publisher_test.cpp
     LIBS dptune::dds_coordinator LABELS dds threads)
 endif()
+add_subdirectory(results)
 dptune_add_test(coordinator_gain_sets_test SOURCES gain_sets_test.cpp LIBS dptune::coordinator)
 dptune_add_test(coordinator_progress_test SOURCES progress_test.cpp
   LIBS dptune::coordinator GTest::gmock)
