@@ -106,7 +106,9 @@ Status PickFromFront(const BestCommandOptions& o, const std::vector<std::string>
   if (front.empty()) return InvalidArgument(path + ": the front is empty");
   const pso::ParetoPoint& pick = front.PickByWeights(o.weights);
   j["gains"] = nlohmann::json::object();
-  for (size_t d = 0; d < file->gain_names.size(); ++d) j["gains"][file->gain_names[d]] = pick.position[d];
+  for (size_t d = 0; d < file->gain_names.size(); ++d) {
+    j["gains"][file->gain_names[d]] = pick.position[d];
+  }
   j["cost"] = pick.objectives[0];
   j["objective_values"] = nlohmann::json::object();
   for (size_t i = 0; i < k; ++i) j["objective_values"][objective_names[i]] = pick.objectives[i];

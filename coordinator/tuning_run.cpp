@@ -727,7 +727,8 @@ Status StartResultsFiles(const fs::path& dir, const RunSetup& setup, const Start
   if (Status s = history.Open((dir / "history.csv").string(), history_header, false); !s.ok()) {
     return s;
   }
-  return evaluations_csv.Open((dir / "evaluations.csv").string(), EvaluationsCsvOf(setup).Header(), false);
+  return evaluations_csv.Open((dir / "evaluations.csv").string(), EvaluationsCsvOf(setup).Header(),
+                              false);
 }
 
 }  // namespace
@@ -838,7 +839,8 @@ Expected<TuningResult> RunParetoTuning(const RunSetup& setup, Evaluator& inner,
     for (size_t i = 0; i < candidates.size(); ++i) {
       objectives.push_back((*scored)[i].objectives);
       result.rhs_evaluations += (*scored)[i].rhs_evaluations;
-      evaluations_layout.AppendRow(rows, EvaluationRowOf(iteration, i, candidates[i], (*scored)[i]));
+      evaluations_layout.AppendRow(rows,
+                                   EvaluationRowOf(iteration, i, candidates[i], (*scored)[i]));
       if (std::isfinite((*scored)[i].objectives[0])) {
         sum += (*scored)[i].objectives[0];
         ++finite;

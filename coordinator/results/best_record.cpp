@@ -135,7 +135,9 @@ json ToJson(const BestRecord& r) {
   for (const auto& [name, side] : r.at_bounds) j["at_bounds"][name] = side;
   if (!r.cases.empty()) {
     j["cases"] = json::array();
-    for (const BestCase& c : r.cases) j["cases"].push_back({{"name", c.name}, {"cost", NumberOrNull(c.cost)}});
+    for (const BestCase& c : r.cases) {
+      j["cases"].push_back({{"name", c.name}, {"cost", NumberOrNull(c.cost)}});
+    }
   }
   j["stop_criteria_changes"] = json::array();
   for (const BestStopCriterionChange& c : r.stop_criteria_changes) {

@@ -28,7 +28,8 @@ class Fields {
   explicit Fields(std::string_view line) {
     for (size_t start = 0;;) {
       const size_t comma = line.find(',', start);
-      fields_.push_back(line.substr(start, comma == std::string_view::npos ? comma : comma - start));
+      const size_t length = comma == std::string_view::npos ? comma : comma - start;
+      fields_.push_back(line.substr(start, length));
       if (comma == std::string_view::npos) break;
       start = comma + 1;
     }

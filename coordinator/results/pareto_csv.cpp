@@ -74,7 +74,9 @@ Expected<ParetoFront> ReadParetoCsv(const std::string& path,
     ParetoMember m;
     for (size_t c = 1; c < f.size(); ++c) {
       double v = 0.0;
-      if (!ReadNumber(f[c], v)) return InvalidArgument(at + header[c] + " = '" + f[c] + "': not a number");
+      if (!ReadNumber(f[c], v)) {
+        return InvalidArgument(at + header[c] + " = '" + f[c] + "': not a number");
+      }
       (c <= front.gain_names.size() ? m.gains : m.objectives).push_back(v);
     }
     front.members.push_back(std::move(m));

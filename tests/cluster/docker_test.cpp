@@ -1,10 +1,12 @@
 // The container files (label docker), checked without a Docker engine (the `containers` test,
-// scripts/containers, builds the image and runs the deployment): docker/compose.yaml and docker/k8s/*.yaml parse (PyYAML, tests/cluster/docker_files.py)
-// and are consistent (peers name a headless service of exactly the coordinator, volumes and
-// networks declared, selectors match); every dptune command and flag they run exists (`dptune
-// <sub> --help`); every /etc/dptune path they use is COPYed from an existing repository path;
-// the Dockerfile's COPY sources exist; its runtime apt packages exist in Debian (`apt-cache
-// policy`, skipped when the apt lists are empty) and provide every library dptune links.
+// scripts/containers, builds the image and runs the deployment): docker/compose.yaml and
+// docker/k8s/*.yaml parse (PyYAML, tests/cluster/docker_files.py) and are consistent (peers name
+// a headless service of exactly the coordinator, volumes and networks declared, no top-level key
+// docker-compose 1.29 refuses, selectors match); every dptune command and flag they run exists
+// (`dptune <sub> --help`); every /etc/dptune path they use is COPYed from an existing repository
+// path; the Dockerfile's COPY sources exist and its build context leaves build trees out; its
+// runtime apt packages exist in Debian (`apt-cache policy`, skipped when the apt lists are empty)
+// and provide every library dptune links.
 
 #include <algorithm>
 #include <cctype>
