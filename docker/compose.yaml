@@ -1,5 +1,6 @@
-# One coordinator and N workers on a bridge network (Debian's docker-compose 1.29, or Compose v2's
-# `docker compose` with the same arguments), from the repository root:
+# One coordinator and N workers on a bridge network, run here with Debian's docker-compose 1.29
+# (Compose v2's `docker compose` should take the same arguments: not tried, Debian 12 has no
+# package of it), from the repository root:
 #   docker-compose -p dptune -f docker/compose.yaml up --scale worker=8 --exit-code-from coordinator
 # Workers serve until they are stopped, so without --exit-code-from (which stops them when the
 # coordinator exits, and exits with its status) `up` does not end. Results land in the named
