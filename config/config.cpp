@@ -869,8 +869,9 @@ Expected<std::vector<SearchParameter>> ToSearchSpace(const pb::RunConfig& config
     if (!std::isfinite(p.lower())) {
       return check.Fail(named + ".lower", ExactNumber(p.lower()), "must be finite");
     }
-    if (!std::isfinite(p.upper()))
+    if (!std::isfinite(p.upper())) {
       return check.Fail(named + ".upper", ExactNumber(p.upper()), "must be finite");
+    }
     if (!(p.lower() < p.upper())) {
       return check.Fail(named + ".lower", ExactNumber(p.lower()),
                         "must be < upper = " + ExactNumber(p.upper()));

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "common/field_error.hpp"
+#include "coordinator/results/csv_fields.hpp"
 
 namespace dptune::results {
 namespace {
@@ -22,26 +23,14 @@ void AppendNumbers(std::string& out, std::span<const double> values) {
   }
 }
 
-// The fields of one line, and the reading of each with the column's name in the message.
+// The fields of one line, and the reading of each (the column is named by the caller).
 class Fields {
  public:
-  explicit Fields(std::string_view line) {
-    for (size_t start = 0;;) {
-      const size_t comma = line.find(',', start);
-      const size_t length = comma == std::string_view::npos ? comma : comma - start;
-      fields_.push_back(line.substr(start, length));
-      if (comma == std::string_view::npos) break;
-      start = comma + 1;
-    }
-  }
+  explicit Fields(std::string_view line) : fields_(SplitFields(line)) {}
   size_t size() const { return fields_.size(); }
   std::string_view operator[](size_t i) const { return fields_[i]; }
 
-  bool Number(size_t i, double& out) const {
-    const std::string_view f = fields_[i];
-    const auto [end, ec] = std::from_chars(f.data(), f.data() + f.size(), out);
-    return ec == std::errc() && end == f.data() + f.size() && !f.empty();
-  }
+  bool Number(size_t i, double& out) const { return ReadExactNumber(fields_[i], out); }
   template <typename Int>
   bool Integer(size_t i, Int& out) const {
     const std::string_view f = fields_[i];

@@ -1,28 +1,12 @@
 #include "coordinator/results/pareto_csv.hpp"
 
-#include <charconv>
 #include <sstream>
 
 #include "common/field_error.hpp"
 #include "common/files.hpp"
+#include "coordinator/results/csv_fields.hpp"
 
 namespace dptune::results {
-namespace {
-
-std::vector<std::string> Split(const std::string& line) {
-  std::vector<std::string> fields;
-  std::istringstream in(line);
-  for (std::string f; std::getline(in, f, ',');) fields.push_back(f);
-  if (!line.empty() && line.back() == ',') fields.emplace_back();
-  return fields;
-}
-
-bool ReadNumber(const std::string& text, double& out) {
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), out);
-  return !text.empty() && ec == std::errc() && end == text.data() + text.size();
-}
-
-}  // namespace
 
 std::string ParetoCsvText(const ParetoFront& front) {
   std::string text = "index";
@@ -51,7 +35,8 @@ Expected<ParetoFront> ReadParetoCsv(const std::string& path,
   std::istringstream in(*text);
   std::string line;
   std::getline(in, line);
-  const std::vector<std::string> header = Split(line);
+  std::vector<std::string> header;
+  for (std::string_view f : SplitFields(line)) header.emplace_back(f);
   const size_t k = objectives.size();
   if (header.size() < k + 2 || header[0] != "index") {
     return InvalidArgument(path + ":1: not the header of a front of " + std::to_string(k) +
@@ -65,7 +50,7 @@ Expected<ParetoFront> ReadParetoCsv(const std::string& path,
                            line + ")");
   }
   for (int row = 2; std::getline(in, line); ++row) {
-    const std::vector<std::string> f = Split(line);
+    const std::vector<std::string_view> f = SplitFields(line);
     const std::string at = path + ":" + std::to_string(row) + ": ";
     if (f.size() != header.size()) {
       return InvalidArgument(at + std::to_string(f.size()) + " fields, the header has " +
@@ -74,8 +59,8 @@ Expected<ParetoFront> ReadParetoCsv(const std::string& path,
     ParetoMember m;
     for (size_t c = 1; c < f.size(); ++c) {
       double v = 0.0;
-      if (!ReadNumber(f[c], v)) {
-        return InvalidArgument(at + header[c] + " = '" + f[c] + "': not a number");
+      if (!ReadExactNumber(f[c], v)) {
+        return InvalidArgument(at + header[c] + " = '" + std::string(f[c]) + "': not a number");
       }
       (c <= front.gain_names.size() ? m.gains : m.objectives).push_back(v);
     }
