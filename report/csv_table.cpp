@@ -1,29 +1,15 @@
 #include "report/csv_table.hpp"
 
-#include <charconv>
 #include <cmath>
 #include <string_view>
 
 #include "common/files.hpp"
+#include "coordinator/results/csv_fields.hpp"
 
 namespace dptune::report {
-namespace {
 
-std::vector<std::string_view> SplitFields(std::string_view line) {
-  std::vector<std::string_view> fields;
-  size_t start = 0;
-  while (true) {
-    const size_t comma = line.find(',', start);
-    if (comma == std::string_view::npos) {
-      fields.push_back(line.substr(start));
-      return fields;
-    }
-    fields.push_back(line.substr(start, comma - start));
-    start = comma + 1;
-  }
-}
-
-}  // namespace
+using results::ReadExactNumber;
+using results::SplitFields;
 
 Expected<CsvTable> CsvTable::Parse(const std::string& text, const std::string& name) {
   CsvTable table;
@@ -80,9 +66,7 @@ Expected<std::vector<double>> CsvTable::Numbers(const std::string& column) const
   out.reserve(rows_);
   for (std::string_view field : columns_[static_cast<size_t>(i)]) {
     double v = 0.0;
-    const auto [end, ec] = std::from_chars(field.data(), field.data() + field.size(), v);
-    const bool whole = ec == std::errc() && end == field.data() + field.size() && !field.empty();
-    out.push_back(whole ? v : std::nan(""));
+    out.push_back(ReadExactNumber(field, v) ? v : std::nan(""));
   }
   return out;
 }
