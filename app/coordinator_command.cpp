@@ -247,13 +247,9 @@ int RunCoordinator(const CoordinatorParams& params) {
     if (interrupted && std::filesystem::exists(std::filesystem::path(options->output_dir) /
                                                "checkpoint.pb")) {
       // Stopped by a signal while no worker could take the iteration's tasks: the checkpoint
-      // of the last whole iteration stays, and best.json (state running, stop_detail
-      // interrupted) and report.html are written from it. RunTuning in resume mode with the stop
-      // flag set restores the checkpoint and stops before evaluating anything.
-      TuningRunOptions partial = *options;
-      partial.resume = true;
-      partial.final_metrics = false;
-      auto written = RunTuning(*setup, dds_evaluator, partial, nullptr);
+      // of the last whole iteration stays, and best.json (state and stop_detail
+      // interrupted) and report.html are written from it.
+      auto written = ConcludeInterruptedRun(*setup, dds_evaluator, *options);
       if (written.ok()) {
         (void)report::WriteReport(options->output_dir);
         spdlog::warn("run {}: interrupted at iteration {}; partial results in {} (resume with "

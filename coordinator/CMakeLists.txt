@@ -4,8 +4,8 @@ add_subdirectory(results)
 # The tuning run: evaluators (in-process, cache), the run loop, checkpoints, results, the live
 # progress line.
 add_library(dptune_coordinator STATIC
-  run_setup.cpp objectives.cpp scoring.cpp local_evaluator.cpp caching_evaluator.cpp tuning_run.cpp
-  checkpoint_file.cpp gain_sets.cpp progress.cpp)
+  run_setup.cpp objectives.cpp scoring.cpp local_evaluator.cpp caching_evaluator.cpp
+  run_optimizer.cpp tuning_run.cpp gain_sets.cpp progress.cpp)
 target_include_directories(dptune_coordinator PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dptune_coordinator
   PUBLIC dptune::pso dptune::episode dptune::config dptune::results dptune::checkpoint_proto

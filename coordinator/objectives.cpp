@@ -1,5 +1,7 @@
 #include "coordinator/objectives.hpp"
 
+#include <cctype>
+
 #include <algorithm>
 #include <bit>
 #include <cstdint>
@@ -10,6 +12,12 @@
 #include "common/check.hpp"
 
 namespace dptune {
+
+std::string Label(Objective objective) {
+  std::string name(ToString(objective));
+  for (char& c : name) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return name;
+}
 
 std::string_view ToString(Objective objective) {
   switch (objective) {

@@ -2,6 +2,7 @@
 /// What a candidate is scored by, and how several scenarios' scores become one.
 
 #include <span>
+#include <string>
 #include <string_view>
 
 #include "worker/candidate.hpp"
@@ -14,6 +15,8 @@ enum class Aggregation { kMean, kMax, kWeightedSum };
 /// "ise", "iae", "itae", "effort".
 std::string_view ToString(Objective objective);
 std::string_view ToString(Aggregation aggregation);
+/// "ISE", "EFFORT": an objective as outputs name it (best.json "objective", the progress line).
+std::string Label(Objective objective);
 
 /// The objective's value of one episode (a lower bound when it was pruned); +infinity when the
 /// episode failed (a failed episode is a very bad candidate whatever the objective).

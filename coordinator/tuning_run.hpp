@@ -1,13 +1,15 @@
 #pragma once
-/// A whole tuning run over any Evaluator: the ask/evaluate/tell loop, the stop rules, the
-/// checkpoint after every iteration and the results directory.
+/// A whole tuning run over any Evaluator: one ask/evaluate/tell loop over any optimiser
+/// (run_optimizer.hpp: PSO, islands, MOPSO), the stop rules, the checkpoint after every
+/// iteration and the results directory (results/results_dir.hpp writes it).
 ///
 /// Results directory (DIR):
 ///   config.textproto   the run's config (seed applied): what --resume reads back
 ///   checkpoint.pb      swarm state after the last iteration (text format, written atomically,
-///                      sealed by a checksum line: checkpoint_file.hpp; Checkpoint.swarm, or
-///                      Checkpoint.mopso for a multi-objective run)
+///                      sealed by a checksum line: results/checkpoint_file.hpp;
+///                      Checkpoint.swarm, or Checkpoint.mopso for a multi-objective run)
 ///   history.csv        iteration, best_cost, mean_cost, evaluations, cache_hits, elapsed_s
+///                      (results/history_csv.hpp: the island and front columns)
 ///   evaluations.csv    iteration, particle, <gains>, cost, status, cached, worker
 ///   best.json          run_id, cost, gains, iterations, evaluations, cache_hits, stop_reason,
 ///                      seed, elapsed_s, ...
@@ -135,6 +137,14 @@ std::string NewRunId();
 /// Runs the optimisation to a stop rule. Writes the results directory as described above.
 Expected<TuningResult> RunTuning(const RunSetup& setup, Evaluator& evaluator,
                                  const TuningRunOptions& options, RunObserver* observer);
+
+/// Concludes a run that stopped inside an iteration (a signal while no worker could take its
+/// tasks): from DIR's checkpoint (the last whole iteration) it writes best.json (state
+/// "interrupted", stop_detail "interrupted") and, for a multi-objective run, pareto.csv; no final
+/// metrics. The CSVs stay as they are (they end with the checkpoint's iteration). `evaluator`
+/// only names the run's evaluator in best.json, as RunTuning would.
+Expected<TuningResult> ConcludeInterruptedRun(const RunSetup& setup, Evaluator& evaluator,
+                                              const TuningRunOptions& options);
 
 /// Prints a progress line per iteration to stderr (plain lines; quiet prints nothing).
 class ProgressPrinter final : public RunObserver {

@@ -14,8 +14,6 @@ dptune_add_test(coordinator_local_evaluator_test SOURCES local_evaluator_test.cp
   LIBS dptune::coordinator)
 dptune_add_test(coordinator_run_setup_test SOURCES run_setup_test.cpp
   LIBS dptune::coordinator GTest::gmock)
-dptune_add_test(coordinator_checkpoint_file_test SOURCES checkpoint_file_test.cpp
-  LIBS dptune::coordinator GTest::gmock)
 dptune_add_test(coordinator_scenarios_test SOURCES scenarios_test.cpp
   LIBS dptune::coordinator GTest::gmock)
 # Resume against tampered and torn CSVs (issue 12, class 3).

@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/files.hpp"
-#include "coordinator/checkpoint_file.hpp"
+#include "coordinator/results/checkpoint_file.hpp"
 #include "coordinator/local_evaluator.hpp"
 #include "coordinator/pso/pareto.hpp"
 #include "coordinator/tuning_run.hpp"

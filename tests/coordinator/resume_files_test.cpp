@@ -14,7 +14,7 @@
 #include <gtest/gtest.h>
 
 #include "common/files.hpp"
-#include "coordinator/checkpoint_file.hpp"
+#include "coordinator/results/checkpoint_file.hpp"
 #include "coordinator/local_evaluator.hpp"
 #include "coordinator/tuning_run.hpp"
 #include "tests/coordinator/stop_after.hpp"

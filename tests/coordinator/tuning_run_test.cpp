@@ -189,6 +189,62 @@ TEST(TuningRunTest, StopAndResumeFromCheckpointEqualsOneRun) {
   fs::remove_all(parts);
 }
 
+// An evaluator that gives up in its `fail_at`-th call (1-based), as DdsEvaluator does when a
+// signal arrives while no worker can take the iteration's tasks.
+class GivesUpAt final : public Evaluator {
+ public:
+  GivesUpAt(Evaluator& inner, int fail_at) : inner_(inner), fail_at_(fail_at) {}
+  Expected<std::vector<CandidateEvaluation>> Evaluate(std::span<const EvaluationJob> jobs) override {
+    if (++calls_ == fail_at_) return Unavailable("interrupted while no worker was available");
+    return inner_.Evaluate(jobs);
+  }
+  std::string Describe() const override { return "gives up, " + inner_.Describe(); }
+
+ private:
+  Evaluator& inner_;
+  int fail_at_;
+  int calls_ = 0;
+};
+
+// A run stopped inside an iteration has no best.json of its own; ConcludeInterruptedRun writes it
+// from the checkpoint of the last whole iteration (state interrupted, no final metrics), with the
+// counters and the best a stop between iterations would have written.
+TEST(TuningRunTest, ARunStoppedInsideAnIterationIsConcludedFromItsCheckpoint) {
+  const RunSetup setup = PaperSetup(7, "optimizer { max_iterations: 40 max_stall_iterations: 100 }");
+  const std::string between = TempDir("between"), inside = TempDir("inside");
+  std::atomic<bool> stop{false};
+  StopAfter stopper(6, stop);
+  const TuningResult reference = RunPaper(setup, 1, between, &stopper, false, &stop);
+  ASSERT_EQ(reference.iterations, 6);
+
+  LocalEvaluator local(setup.episode, setup.names, 1);
+  GivesUpAt gives_up(local, 7);  // the 7th iteration's batch (one batch per iteration)
+  TuningRunOptions options;
+  options.run_id = "test";
+  options.output_dir = inside;
+  options.final_metrics = false;
+  auto failed = RunTuning(setup, gives_up, options, nullptr);
+  ASSERT_FALSE(failed.ok());
+  EXPECT_FALSE(fs::exists(inside + "/best.json"));
+
+  auto concluded = ConcludeInterruptedRun(setup, gives_up, options);
+  ASSERT_TRUE(concluded.ok()) << concluded.status().message();
+  EXPECT_EQ(concluded->iterations, 6);
+  const nlohmann::json best = ReadJson(inside + "/best.json");
+  const nlohmann::json expected = ReadJson(between + "/best.json");
+  EXPECT_EQ(best["state"], "interrupted");
+  EXPECT_EQ(best["stop_detail"], "interrupted");
+  for (const char* key : {"iterations", "evaluations", "cache_hits", "episodes", "cost", "gains",
+                          "rhs_evaluations", "stop_reason", "seed", "run_id"}) {
+    EXPECT_EQ(best[key], expected[key]) << key;
+  }
+  EXPECT_EQ(best["evaluator"], "gives up, " + expected["evaluator"].get<std::string>());
+  EXPECT_EQ(HistoryWithoutTime(inside), HistoryWithoutTime(between));
+  EXPECT_FALSE(fs::exists(inside + "/metrics.json"));
+  fs::remove_all(between);
+  fs::remove_all(inside);
+}
+
 // Islands (issue 15): 3 swarms of 10 in one run, migrating every 4 iterations. One batch of 30
 // candidates per iteration; bit-identical with 1 or 4 threads; a stop and resume equals one run
 // (the checkpoint carries every island); history.csv has each island's best. (500 s episodes:

@@ -10,7 +10,7 @@
 //  - kill -9 of a multi-objective (MOPSO) run: --resume gives its pareto.csv byte for byte.
 #include <map>
 
-#include "coordinator/checkpoint_file.hpp"
+#include "coordinator/results/checkpoint_file.hpp"
 #include "tests/dds/process_harness.hpp"
 
 namespace dptune::testing {

@@ -15,7 +15,7 @@
 #include "common/dds/messages/worker_status.hpp"
 #include "common/dds/sample.hpp"
 #include "config/config.hpp"
-#include "coordinator/checkpoint_file.hpp"
+#include "coordinator/results/checkpoint_file.hpp"
 #include "coordinator/dds/task_scheduler.hpp"
 #include "coordinator/dds/worker_registry.hpp"
 #include "coordinator/run_setup.hpp"

@@ -1,8 +1,12 @@
-#include "coordinator/checkpoint_file.hpp"
+#include "coordinator/results/checkpoint_file.hpp"
 
 #include <cstdio>
 
+#include <google/protobuf/io/tokenizer.h>
+#include <google/protobuf/text_format.h>
+
 #include "common/hash.hpp"
+#include "common/field_error.hpp"
 
 namespace dptune {
 namespace {
@@ -24,6 +28,19 @@ Status Refused(const std::string& path, const std::string& why) {
   return InvalidArgument(path + ": corrupt or truncated checkpoint (" + why +
                          "); refusing to resume from it");
 }
+
+// Doubles as the shortest text that reads back exactly (AppendExactNumber) instead of protobuf's
+// %.17g: the checkpoint of a 2000-particle swarm, written after every iteration, took most of a
+// zero-cost-episode run's time in printf.
+class ShortestDoublePrinter final : public google::protobuf::TextFormat::FastFieldValuePrinter {
+ public:
+  void PrintDouble(double value,
+                   google::protobuf::TextFormat::BaseTextGenerator* generator) const override {
+    std::string text;
+    AppendExactNumber(text, value);
+    generator->PrintString(text);
+  }
+};
 
 }  // namespace
 
@@ -59,6 +76,38 @@ Expected<std::string_view> UnsealCheckpoint(std::string_view file, const std::st
                              ": the file was changed after it was written");
   }
   return body;
+}
+
+std::string CheckpointFileText(const pb::Checkpoint& checkpoint) {
+  std::string text;
+  google::protobuf::TextFormat::Printer printer;
+  printer.SetDefaultFieldValuePrinter(new ShortestDoublePrinter());
+  printer.PrintToString(checkpoint, &text);  // fails only for a message missing required fields
+  return SealCheckpoint(std::move(text));
+}
+
+Expected<pb::Checkpoint> ParseCheckpointFile(std::string_view file, const std::string& path) {
+  // The seal first: a changed digit parses, but it does not hash the same.
+  auto text = UnsealCheckpoint(file, path);
+  if (!text.ok()) return text.status();
+  pb::Checkpoint checkpoint;
+  google::protobuf::TextFormat::Parser parser;
+  class Silent : public google::protobuf::io::ErrorCollector {
+   public:
+    void AddError(int, google::protobuf::io::ColumnNumber, const std::string&) override {}
+  } silent;
+  parser.RecordErrorsTo(&silent);
+  if (!parser.ParseFromString(std::string(*text), &checkpoint) ||
+      checkpoint.state_case() == pb::Checkpoint::STATE_NOT_SET || checkpoint.written_by().empty()) {
+    return InvalidArgument(path + ": corrupt or truncated checkpoint (not a complete "
+                           "dptune.pb.Checkpoint); refusing to resume from it");
+  }
+  if (checkpoint.format() != kCheckpointFormat) {
+    return InvalidArgument(path + ": checkpoint of format " + std::to_string(checkpoint.format()) +
+                           " (this dptune reads " + std::to_string(kCheckpointFormat) +
+                           "); refusing to resume from it");
+  }
+  return checkpoint;
 }
 
 }  // namespace dptune

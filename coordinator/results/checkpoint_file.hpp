@@ -14,6 +14,7 @@
 #include <string>
 #include <string_view>
 
+#include "checkpoint.pb.h"
 #include "common/status.hpp"
 
 namespace dptune {
@@ -27,5 +28,14 @@ std::string SealCheckpoint(std::string body);
 /// format whose hash is the body's. Otherwise InvalidArgument naming path and what is wrong
 /// ("corrupt or truncated checkpoint (...)"; every refusal says that, then the reason).
 Expected<std::string_view> UnsealCheckpoint(std::string_view file, const std::string& path);
+
+/// The whole file of `checkpoint`: its text (doubles as the shortest text that reads back
+/// exactly), then the seal.
+std::string CheckpointFileText(const pb::Checkpoint& checkpoint);
+
+/// A checkpoint file's bytes read back: unsealed (UnsealCheckpoint), parsed, complete (a swarm
+/// state and written_by) and of this format. Otherwise InvalidArgument naming path and what is
+/// wrong. Whether it fits a run (its kind, config, swarm) is the run's to check.
+Expected<pb::Checkpoint> ParseCheckpointFile(std::string_view file, const std::string& path);
 
 }  // namespace dptune

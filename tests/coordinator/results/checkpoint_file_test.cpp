@@ -1,6 +1,6 @@
-// checkpoint.pb's seal (coordinator/checkpoint_file.hpp): every change of a sealed file is
+// checkpoint.pb's seal (coordinator/results/checkpoint_file.hpp): every change of a sealed file is
 // refused, naming the file and the reason; the seal round-trips.
-#include "coordinator/checkpoint_file.hpp"
+#include "coordinator/results/checkpoint_file.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
