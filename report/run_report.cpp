@@ -784,36 +784,48 @@ std::string Card(const std::string& label, const std::string& value, const std::
 // ---------------------------------------------------------------------------------------------
 // A tuning run
 
-std::string RunReport(Context& ctx, const json& best, const std::string& best_problem) {
+// What a run report is drawn from: best.json (an empty object when it is missing), metrics.json
+// (written when the run finishes) and the baseline and best episodes of the first case.
+struct RunFiles {
+  const json& best;
+  std::optional<json> metrics;
+  std::string metrics_problem;  ///< why there is no metrics.json
+  std::string state;            ///< best.json "state"
+  int cases = 1;                ///< the run's cases (metrics.json "cases"; 1 before it had them)
+  std::vector<EpisodeView> episodes;
+};
+
+RunFiles LoadRunFiles(Context& ctx, const json& best) {
+  RunFiles run{best, std::nullopt, "", TextAt(best, "state"), 1, BaselineAndBest("")};
   std::string why;
-  const std::optional<json> metrics = ReadJson(ctx.dir / "metrics.json", why);
-  const std::string metrics_problem = metrics ? "" : why;
-  if (!metrics) ctx.missing.push_back(why);
-  const std::string state = TextAt(best, "state");
-
-  std::vector<EpisodeView> episodes = BaselineAndBest("");
-  for (EpisodeView& e : episodes) {
-    if (metrics && metrics->contains(e.key)) e.metrics = metrics->at(e.key);
-    LoadTrajectory(ctx, e, state);
+  run.metrics = ReadJson(ctx.dir / "metrics.json", why);
+  if (!run.metrics) {
+    run.metrics_problem = why;
+    ctx.missing.push_back(why);
   }
-
-  json data;
-  data["kind"] = "run";
-  data["best"] = best;
-  data["metrics"] = metrics ? *metrics : json();
-  data["episodes"] = json::object();
-  for (const EpisodeView& e : episodes) data["episodes"][e.key] = e.metrics;
-
-  const std::string run_id = TextAt(best, "run_id", ctx.dir.filename().string());
-  std::string controller_kind = TextAt(best, "controller");
-  if (controller_kind.empty() && episodes[1].metrics.is_object()) {
-    controller_kind = TextAt(episodes[1].metrics, "controller");
+  const json* metrics = run.metrics ? &*run.metrics : nullptr;
+  if (metrics != nullptr && metrics->contains("cases") && (*metrics)["cases"].is_array()) {
+    run.cases = static_cast<int>((*metrics)["cases"].size());
   }
-  HtmlPage page("dptune report: run " + run_id);
+  for (EpisodeView& e : run.episodes) {
+    if (metrics != nullptr && metrics->contains(e.key)) e.metrics = metrics->at(e.key);
+    LoadTrajectory(ctx, e, run.state);
+  }
+  return run;
+}
+
+// The title bar: the controller, the run id and the directory; the best.json problem if any.
+void RunHeader(HtmlPage& page, const Context& ctx, const RunFiles& run,
+               const std::string& best_problem) {
+  const std::string run_id = TextAt(run.best, "run_id", ctx.dir.filename().string());
+  std::string controller_kind = TextAt(run.best, "controller");
+  if (controller_kind.empty() && run.episodes[1].metrics.is_object()) {
+    controller_kind = TextAt(run.episodes[1].metrics, "controller");
+  }
   page.Raw("<header class=\"top\"><div><h1>PSO tuning of the DP controller</h1>"
            "<div class=\"subtitle\">Controller: <strong id=\"controller\">" +
            EscapeXml(ControllerDisplay(controller_kind)) + "</strong> \u00b7 " +
-           EscapeXml(std::to_string(static_cast<int>(episodes.size()))) +
+           EscapeXml(std::to_string(static_cast<int>(run.episodes.size()))) +
            " episodes: the config's gains (baseline) and the best gains found</div></div>"
            "<div class=\"run-id\">run " + EscapeXml(run_id) + "<br/>" +
            EscapeXml(ctx.dir.string()) + "</div></header>\n");
@@ -823,21 +835,22 @@ std::string RunReport(Context& ctx, const json& best, const std::string& best_pr
     page.Raw("<p class=\"subtitle\">" + EscapeXml(note) + "</p>\n");
   }
   if (!best_problem.empty()) page.Raw(MissingBlock("best.json", best_problem));
+}
 
-  // Summary cards. The baseline is scored as the best is (every case, the run's aggregation):
-  // metrics.json "aggregate"; a run written before it had one case, whose cost it is.
+// The summary cards: the best cost against the baseline, iterations, stop, counters, time, seed.
+void SummaryCards(HtmlPage& page, const Context& ctx, const RunFiles& run) {
+  const json& best = run.best;
+  // The baseline is scored as the best is (every case, the run's aggregation): metrics.json
+  // "aggregate"; a run written before it had one case, whose cost it is.
   const auto best_cost = NumberAt(best, "/cost"_json_pointer);
-  const bool has_aggregate = metrics && metrics->contains("aggregate");
+  const bool has_aggregate = run.metrics && run.metrics->contains("aggregate");
   const auto baseline_cost = has_aggregate
-                                 ? NumberAt(*metrics, "/aggregate/baseline"_json_pointer)
-                                 : NumberAt(episodes[0].metrics, "/cost"_json_pointer);
-  const int cases = metrics && metrics->contains("cases") && (*metrics)["cases"].is_array()
-                        ? static_cast<int>((*metrics)["cases"].size())
-                        : 1;
+                                 ? NumberAt(*run.metrics, "/aggregate/baseline"_json_pointer)
+                                 : NumberAt(run.episodes[0].metrics, "/cost"_json_pointer);
   const std::string cost_label =
-      cases > 1 ? "best " + TextAt(best, "aggregation", "mean") + " ISE of " +
-                      std::to_string(cases) + " cases"
-                : std::string("best ISE");
+      run.cases > 1 ? "best " + TextAt(best, "aggregation", "mean") + " ISE of " +
+                          std::to_string(run.cases) + " cases"
+                    : std::string("best ISE");
   std::string improvement;
   if (best_cost && baseline_cost && *baseline_cost != 0.0) {
     // The sign of the step-metrics table's improvement column (issue 13, item 12): positive
@@ -866,198 +879,229 @@ std::string RunReport(Context& ctx, const json& best, const std::string& best_pr
                 TextAt(best, "evaluator"), "card-elapsed"));
   page.Raw(Card("seed", TextAt(best, "seed", "?"), "", "card-seed"));
   page.Raw("</div>\n");
-  // Gains on a bound of the search box (issue 13, item 7): the box chose them, say so up front.
-  if (best.contains("at_bounds") && best["at_bounds"].is_object() && !best["at_bounds"].empty()) {
-    std::string which;
-    for (const auto& [name, side] : best["at_bounds"].items()) {
-      which += (which.empty() ? "" : ", ") + EscapeXml(name) + " (" +
-               EscapeXml(side.is_string() ? side.get<std::string>() : "?") + ")";
-    }
-    page.Raw("<p class=\"warning\" id=\"at-bounds\"><b>Gains on the search bounds:</b> " + which +
-             ". The box, not the physics, chose them: widen <code>search[].lower/upper</code>, "
-             "or make large gains cost something (an effort objective, thruster limits, "
-             "constraints). See "
-             "docs/optimizer.md, \u201cGains on the bounds\u201d.</p>\n");
-  }
+}
 
-  // Convergence (Fig. 7).
-  page.Raw("<h2>Convergence <span class=\"ref\">(paper Fig. 7)</span></h2>\n");
-  const fs::path history_path = ctx.dir / "history.csv";
-  auto history = fs::exists(history_path)
-                     ? CsvTable::Read(history_path.string())
-                     : Expected<CsvTable>(Status(StatusCode::kNotFound, "history.csv is missing"));
-  std::vector<double> it, best_c, mean_c;
-  // optimizer.islands > 1: each island's best (history.csv columns island<j>_best_cost).
+// Gains on a bound of the search box (issue 13, item 7): the box chose them, say so up front.
+void AtBoundsWarning(HtmlPage& page, const json& best) {
+  if (!best.contains("at_bounds") || !best["at_bounds"].is_object() || best["at_bounds"].empty()) {
+    return;
+  }
+  std::string which;
+  for (const auto& [name, side] : best["at_bounds"].items()) {
+    which += (which.empty() ? "" : ", ") + EscapeXml(name) + " (" +
+             EscapeXml(side.is_string() ? side.get<std::string>() : "?") + ")";
+  }
+  page.Raw("<p class=\"warning\" id=\"at-bounds\"><b>Gains on the search bounds:</b> " + which +
+           ". The box, not the physics, chose them: widen <code>search[].lower/upper</code>, "
+           "or make large gains cost something (an effort objective, thruster limits, "
+           "constraints). See "
+           "docs/optimizer.md, \u201cGains on the bounds\u201d.</p>\n");
+}
+
+// A CSV of the results directory, or why not (kNotFound: the file is missing).
+Expected<CsvTable> LoadCsv(const fs::path& path) {
+  if (!fs::exists(path)) {
+    return Status(StatusCode::kNotFound, path.filename().string() + " is missing");
+  }
+  return CsvTable::Read(path.string());
+}
+
+// history.csv's columns as the convergence chart draws them.
+struct History {
+  std::vector<double> iteration, best_cost, mean_cost;
+  /// optimizer.islands > 1: each island's best (columns island<j>_best_cost), by column name.
   std::vector<std::pair<std::string, std::vector<double>>> island_best;
-  std::string history_problem;
-  if (history.ok()) {
-    json h = json::object();
-    for (const std::string& col : history->header()) {
-      h[col] = *history->Numbers(col);
+};
+
+Expected<History> HistoryOf(const CsvTable& table) {
+  auto iteration = table.Numbers("iteration");
+  auto best = table.Numbers("best_cost");
+  auto mean = table.Numbers("mean_cost");
+  if (!iteration.ok()) return iteration.status();
+  if (!best.ok()) return best.status();
+  if (!mean.ok()) return mean.status();
+  if (iteration->empty()) return Status(StatusCode::kNotFound, "history.csv has no iterations yet");
+  History history{std::move(*iteration), std::move(*best), std::move(*mean), {}};
+  for (const std::string& col : table.header()) {
+    if (col.rfind("island", 0) != 0 || col.size() < 16 ||
+        col.compare(col.size() - 10, 10, "_best_cost") != 0) {
+      continue;
     }
-    data["history"] = h;
-    auto a = history->Numbers("iteration");
-    auto b = history->Numbers("best_cost");
-    auto c = history->Numbers("mean_cost");
-    if (a.ok() && b.ok() && c.ok()) {
-      it = *a;
-      best_c = *b;
-      mean_c = *c;
-      for (const std::string& col : history->header()) {
-        if (col.rfind("island", 0) != 0 || col.size() < 16 ||
-            col.compare(col.size() - 10, 10, "_best_cost") != 0) {
-          continue;
-        }
-        if (auto column = history->Numbers(col); column.ok()) {
-          island_best.emplace_back(col, *column);
-        }
-      }
-    } else {
-      history_problem = !a.ok() ? a.status().message()
-                                : (!b.ok() ? b.status().message() : c.status().message());
+    if (auto column = table.Numbers(col); column.ok()) {
+      history.island_best.emplace_back(col, *column);
     }
-  } else {
-    history_problem = history.status().message();
   }
-  if (it.empty()) {
-    if (history_problem.empty()) history_problem = "history.csv has no iterations yet";
-    ctx.missing.push_back(history_problem);
+  return history;
+}
+
+// Convergence (Fig. 7): best and mean cost per iteration, linear and log views; with islands each
+// island's best. Every column of history.csv goes into the embedded data.
+void ConvergenceSection(HtmlPage& page, Context& ctx, json& data) {
+  page.Raw("<h2>Convergence <span class=\"ref\">(paper Fig. 7)</span></h2>\n");
+  const auto table = LoadCsv(ctx.dir / "history.csv");
+  if (table.ok()) {
+    json columns = json::object();
+    for (const std::string& col : table->header()) columns[col] = *table->Numbers(col);
+    data["history"] = columns;
+  }
+  const auto history = table.ok() ? HistoryOf(*table) : Expected<History>(table.status());
+  if (!history.ok()) {
+    const std::string& problem = history.status().message();
+    ctx.missing.push_back(problem);
     page.Raw(Figure("Best and mean cost per iteration",
-                    MissingBlock("convergence chart", history_problem)));
-  } else {
-    std::string views;
-    for (const AxisScale scale : {AxisScale::kLinear, AxisScale::kLog}) {
-      const bool log = scale == AxisScale::kLog;
-      ChartOptions o;
-      o.id = log ? "chart-cost-log" : "chart-cost-linear";
-      o.title = std::string("Best and mean cost per iteration") + (log ? " (log scale)" : "");
-      o.width = 1160;
-      o.height = 360;
-      o.x.label = "iteration";
-      o.y.label = "cost: ISE \u222be\u1d40e dt [m\u00b2 s]";
-      o.y.scale = scale;
-      o.x.min = 0.0;
-      SvgChart chart(o);
-      chart.AddSeries({"best cost (global best)", it, best_c, SeriesKind::kLine, 0, false,
-                       Thinning::kNone, "history.csv", "iteration,best_cost"});
-      // history.csv's mean_cost: over the candidates that ran to the end (a pruned or failed
-      // candidate's cost is a bound or inf, not a cost; docs/pruning.md).
-      chart.AddSeries({island_best.empty()
-                           ? "mean cost of the candidates that ran to the end"
-                           : "mean cost (the islands' means of their candidates that ran to the end)",
-                       it, mean_c, SeriesKind::kLine, 1, true, Thinning::kNone, "history.csv",
-                       "iteration,mean_cost"});
-      for (std::size_t j = 0; j < island_best.size(); ++j) {
-        const std::string& col = island_best[j].first;
-        chart.AddSeries({"best of " + col.substr(0, col.size() - 10), it, island_best[j].second,
-                         SeriesKind::kLine, 2 + static_cast<int>(j), false, Thinning::kNone,
-                         "history.csv", "iteration," + col});
-      }
-      views += "<div class=\"view-" + std::string(log ? "log" : "linear") + "\">" +
-               Emit(ctx, chart, o.id) + "</div>\n";
-    }
-    page.Raw("<figure class=\"wide\"><input type=\"checkbox\" class=\"logtoggle\" id=\"cost-log\""
-             " checked=\"checked\"/><label class=\"toggle-control\" for=\"cost-log\">log scale"
-             "</label><figcaption>Best and mean cost per iteration</figcaption>\n" +
-             views + "</figure>\n");
+                    MissingBlock("convergence chart", problem)));
+    return;
   }
+  const History& h = *history;
+  std::string views;
+  for (const AxisScale scale : {AxisScale::kLinear, AxisScale::kLog}) {
+    const bool log = scale == AxisScale::kLog;
+    ChartOptions o;
+    o.id = log ? "chart-cost-log" : "chart-cost-linear";
+    o.title = std::string("Best and mean cost per iteration") + (log ? " (log scale)" : "");
+    o.width = 1160;
+    o.height = 360;
+    o.x.label = "iteration";
+    o.y.label = "cost: ISE \u222be\u1d40e dt [m\u00b2 s]";
+    o.y.scale = scale;
+    o.x.min = 0.0;
+    SvgChart chart(o);
+    chart.AddSeries({.name = "best cost (global best)",
+                     .x = h.iteration,
+                     .y = h.best_cost,
+                     .colour = 0,
+                     .source = "history.csv",
+                     .columns = "iteration,best_cost"});
+    // history.csv's mean_cost: over the candidates that ran to the end (a pruned or failed
+    // candidate's cost is a bound or inf, not a cost; docs/pruning.md).
+    chart.AddSeries(
+        {.name = h.island_best.empty()
+                     ? "mean cost of the candidates that ran to the end"
+                     : "mean cost (the islands' means of their candidates that ran to the end)",
+         .x = h.iteration,
+         .y = h.mean_cost,
+         .colour = 1,
+         .dashed = true,
+         .source = "history.csv",
+         .columns = "iteration,mean_cost"});
+    for (std::size_t j = 0; j < h.island_best.size(); ++j) {
+      const std::string& col = h.island_best[j].first;
+      chart.AddSeries({.name = "best of " + col.substr(0, col.size() - 10),
+                       .x = h.iteration,
+                       .y = h.island_best[j].second,
+                       .colour = 2 + static_cast<int>(j),
+                       .source = "history.csv",
+                       .columns = "iteration," + col});
+    }
+    views += "<div class=\"view-" + std::string(log ? "log" : "linear") + "\">" +
+             Emit(ctx, chart, o.id) + "</div>\n";
+  }
+  page.Raw("<figure class=\"wide\"><input type=\"checkbox\" class=\"logtoggle\" id=\"cost-log\""
+           " checked=\"checked\"/><label class=\"toggle-control\" for=\"cost-log\">log scale"
+           "</label><figcaption>Best and mean cost per iteration</figcaption>\n" +
+           views + "</figure>\n");
+}
 
-  // A multi-objective run's front (pareto.csv): the first objective against the second.
+// An objective's axis label, with its unit.
+std::string ObjectiveAxisLabel(const std::string& objective, bool si) {
+  if (objective == "ise") return "ISE \u222be\u1d40e dt [m\u00b2 s]";
+  if (objective == "iae") return "IAE \u222b\u03a3|e\u1d62| dt [m s]";
+  if (objective == "itae") return "ITAE \u222bt\u03a3|e\u1d62| dt [m s\u00b2]";
+  if (objective == "effort") {
+    return std::string("effort \u222b\u03c4\u1d40\u03c4 dt [") + (si ? "N\u00b2 s" : "model units") +
+           "]";
+  }
+  return objective;
+}
+
+// A multi-objective run's front (pareto.csv): the first objective against the second, with
+// best.json's pick marked. Nothing for a single-objective run (no pareto.csv).
+void ParetoSection(HtmlPage& page, Context& ctx, const json& best) {
   const fs::path pareto_path = ctx.dir / "pareto.csv";
-  if (fs::exists(pareto_path)) {
-    page.Raw("<h2>Pareto front <span class=\"ref\">(multi-objective run; the paper's "
-             "future work)</span></h2>\n");
-    auto pareto = CsvTable::Read(pareto_path.string());
-    const std::vector<std::string> header = pareto.ok() ? pareto->header() : std::vector<std::string>{};
-    if (!pareto.ok() || header.size() < 3) {
-      const std::string problem = pareto.ok() ? "pareto.csv has fewer than two objectives"
-                                              : pareto.status().message();
-      ctx.missing.push_back(problem);
-      page.Raw(Figure("Pareto front", MissingBlock("Pareto front", problem)));
-    } else {
-      // The objectives are the last columns: as many as best.json's "objectives" lists (2 here).
-      const std::string fx = header[header.size() - 2], fy = header[header.size() - 1];
-      auto xs = pareto->Numbers(fx);
-      auto ys = pareto->Numbers(fy);
-      ChartOptions o;
-      o.id = "chart-pareto";
-      o.title = "Pareto front: " + fx + " against " + fy;
-      o.width = 1160;
-      o.height = 380;
-      const bool si = ctx.si();
-      auto label = [si](const std::string& objective) -> std::string {
-        if (objective == "ise") return "ISE \u222be\u1d40e dt [m\u00b2 s]";
-        if (objective == "iae") return "IAE \u222b\u03a3|e\u1d62| dt [m s]";
-        if (objective == "itae") return "ITAE \u222bt\u03a3|e\u1d62| dt [m s\u00b2]";
-        if (objective == "effort") {
-          return std::string("effort \u222b\u03c4\u1d40\u03c4 dt [") +
-                 (si ? "N\u00b2 s" : "model units") + "]";
-        }
-        return objective;
-      };
-      o.x.label = label(fx);
-      o.y.label = label(fy);
-      o.y.scale = AxisScale::kLog;
-      SvgChart chart(o);
-      if (xs.ok() && ys.ok()) {
-        chart.AddSeries({"non-dominated gain sets", *xs, *ys, SeriesKind::kPoints, 2, false,
-                         Thinning::kNone, "pareto.csv", fx + "," + fy});
-        const auto pick_x = NumberAt(best, "/cost"_json_pointer);
-        if (pick_x) {
-          for (size_t i = 0; i < xs->size(); ++i) {
-            if ((*xs)[i] == *pick_x) {
-              chart.AddMarker({(*xs)[i], (*ys)[i], "best.json's pick", MarkerShape::kCross});
-              break;
-            }
-          }
+  if (!fs::exists(pareto_path)) return;
+  page.Raw("<h2>Pareto front <span class=\"ref\">(multi-objective run; the paper's "
+           "future work)</span></h2>\n");
+  auto pareto = CsvTable::Read(pareto_path.string());
+  const std::vector<std::string> header =
+      pareto.ok() ? pareto->header() : std::vector<std::string>{};
+  if (!pareto.ok() || header.size() < 3) {
+    const std::string problem =
+        pareto.ok() ? "pareto.csv has fewer than two objectives" : pareto.status().message();
+    ctx.missing.push_back(problem);
+    page.Raw(Figure("Pareto front", MissingBlock("Pareto front", problem)));
+    return;
+  }
+  // The objectives are the last columns: as many as best.json's "objectives" lists (2 here).
+  const std::string fx = header[header.size() - 2], fy = header[header.size() - 1];
+  auto xs = pareto->Numbers(fx);
+  auto ys = pareto->Numbers(fy);
+  ChartOptions o;
+  o.id = "chart-pareto";
+  o.title = "Pareto front: " + fx + " against " + fy;
+  o.width = 1160;
+  o.height = 380;
+  o.x.label = ObjectiveAxisLabel(fx, ctx.si());
+  o.y.label = ObjectiveAxisLabel(fy, ctx.si());
+  o.y.scale = AxisScale::kLog;
+  SvgChart chart(o);
+  if (xs.ok() && ys.ok()) {
+    chart.AddSeries({.name = "non-dominated gain sets",
+                     .x = *xs,
+                     .y = *ys,
+                     .kind = SeriesKind::kPoints,
+                     .colour = 2,
+                     .source = "pareto.csv",
+                     .columns = fx + "," + fy});
+    if (const auto pick_x = NumberAt(best, "/cost"_json_pointer)) {
+      for (size_t i = 0; i < xs->size(); ++i) {
+        if ((*xs)[i] == *pick_x) {
+          chart.AddMarker({(*xs)[i], (*ys)[i], "best.json's pick", MarkerShape::kCross});
+          break;
         }
       }
-      page.Raw(Figure(std::to_string(pareto->rows()) + " non-dominated gain sets (pareto.csv); "
-                      "`dptune best --dir DIR --weights w1,w2` picks one by weight",
-                      Emit(ctx, chart, o.id), "wide"));
     }
   }
+  page.Raw(Figure(std::to_string(pareto->rows()) + " non-dominated gain sets (pareto.csv); "
+                  "`dptune best --dir DIR --weights w1,w2` picks one by weight",
+                  Emit(ctx, chart, o.id), "wide"));
+}
 
-  if (cases > 1) CasesSection(page, ctx, *metrics, state);
-
-  TimeHistoryCharts(page, ctx, episodes,
-                    cases > 1 ? "case " + TextAt((*metrics)["cases"][0], "name") +
-                                    " (the first; the others are under Cases)"
-                              : std::string("(paper Figs. 8\u201310 and 11)"));
-
-  StepMetricsTable(page, data, episodes, "(paper Table 3)");
-
-  // Gains.
-  page.Raw("<div class=\"tables\"><div>\n<h2>Gains</h2>\n");
+// The gains: each one's search range, the baseline's value and the best's.
+void GainsTable(HtmlPage& page, const Context& ctx, const RunFiles& run) {
+  const json& best = run.best;
+  page.Raw("<h2>Gains</h2>\n");
   std::vector<std::string> names;
   if (best.contains("gains") && best.at("gains").is_object()) {
     for (auto& [name, value] : best.at("gains").items()) names.push_back(name);
   }
   if (names.empty()) {
     page.Raw(MissingBlock("gains", "best.json holds no gains"));
-  } else {
-    page.Raw("<table id=\"gains\"><thead><tr><th>gain</th><th class=\"num\">search range</th>"
-             "<th class=\"num\">baseline</th><th class=\"num\">PSO best</th></tr></thead><tbody>\n");
-    for (const std::string& name : names) {
-      std::string range = "\u2014";
-      if (ctx.config) {
-        for (const auto& s : ctx.config->search()) {
-          if (s.name() == name) range = "[" + Sig(s.lower()) + ", " + Sig(s.upper()) + "]";
-        }
-      }
-      const auto base = NumberAt(episodes[0].metrics, json::json_pointer("/gains/" + name));
-      const auto b = NumberAt(best, json::json_pointer("/gains/" + name));
-      page.Raw("<tr><th>" + EscapeXml(name) + "</th><td class=\"num\">" + range +
-               "</td><td class=\"num\" data-key=\"/episodes/baseline/gains/" + EscapeXml(name) +
-               "\">" + (base ? Format("%.6g", *base) : "n/a") +
-               "</td><td class=\"num\" data-key=\"/best/gains/" + EscapeXml(name) + "\">" +
-               (b ? Format("%.6g", *b) : "n/a") + "</td></tr>\n");
-    }
-    page.Raw("</tbody></table>\n");
+    return;
   }
+  page.Raw("<table id=\"gains\"><thead><tr><th>gain</th><th class=\"num\">search range</th>"
+           "<th class=\"num\">baseline</th><th class=\"num\">PSO best</th></tr></thead><tbody>\n");
+  for (const std::string& name : names) {
+    std::string range = "\u2014";
+    if (ctx.config) {
+      for (const auto& s : ctx.config->search()) {
+        if (s.name() == name) range = "[" + Sig(s.lower()) + ", " + Sig(s.upper()) + "]";
+      }
+    }
+    const auto base = NumberAt(run.episodes[0].metrics, json::json_pointer("/gains/" + name));
+    const auto b = NumberAt(best, json::json_pointer("/gains/" + name));
+    page.Raw("<tr><th>" + EscapeXml(name) + "</th><td class=\"num\">" + range +
+             "</td><td class=\"num\" data-key=\"/episodes/baseline/gains/" + EscapeXml(name) +
+             "\">" + (base ? Format("%.6g", *base) : "n/a") +
+             "</td><td class=\"num\" data-key=\"/best/gains/" + EscapeXml(name) + "\">" +
+             (b ? Format("%.6g", *b) : "n/a") + "</td></tr>\n");
+  }
+  page.Raw("</tbody></table>\n");
+}
 
-  // The run's facts, from best.json.
-  page.Raw("</div><div>\n<h2>Run</h2>\n<table id=\"run-facts\"><tbody>\n");
+// The run's facts, from best.json: the known keys first, named for a reader, then every other key
+// as the file has it.
+void RunFactsTable(HtmlPage& page, const json& best) {
+  page.Raw("<h2>Run</h2>\n<table id=\"run-facts\"><tbody>\n");
   const std::vector<std::pair<std::string, std::string>> known = {
       {"run_id", "run id"},         {"state", "state"},
       {"controller", "controller"}, {"stop_reason", "stop reason"},
@@ -1083,12 +1127,39 @@ std::string RunReport(Context& ctx, const json& best, const std::string& best_pr
       page.Raw(Row(key, EscapeXml(value.is_string() ? value.get<std::string>() : value.dump())));
     }
   }
-  page.Raw("</tbody></table>\n</div></div>\n");
-  if (!metrics_problem.empty()) {
-    page.Raw(MissingBlock("metrics.json", metrics_problem +
+  page.Raw("</tbody></table>\n");
+}
+
+std::string RunReport(Context& ctx, const json& best, const std::string& best_problem) {
+  const RunFiles run = LoadRunFiles(ctx, best);
+  json data;
+  data["kind"] = "run";
+  data["best"] = best;
+  data["metrics"] = run.metrics ? *run.metrics : json();
+  data["episodes"] = json::object();
+  for (const EpisodeView& e : run.episodes) data["episodes"][e.key] = e.metrics;
+
+  HtmlPage page("dptune report: run " + TextAt(best, "run_id", ctx.dir.filename().string()));
+  RunHeader(page, ctx, run, best_problem);
+  SummaryCards(page, ctx, run);
+  AtBoundsWarning(page, best);
+  ConvergenceSection(page, ctx, data);
+  ParetoSection(page, ctx, best);
+  if (run.cases > 1) CasesSection(page, ctx, *run.metrics, run.state);
+  TimeHistoryCharts(page, ctx, run.episodes,
+                    run.cases > 1 ? "case " + TextAt((*run.metrics)["cases"][0], "name") +
+                                        " (the first; the others are under Cases)"
+                                  : std::string("(paper Figs. 8\u201310 and 11)"));
+  StepMetricsTable(page, data, run.episodes, "(paper Table 3)");
+  page.Raw("<div class=\"tables\"><div>\n");
+  GainsTable(page, ctx, run);
+  page.Raw("</div><div>\n");
+  RunFactsTable(page, best);
+  page.Raw("</div></div>\n");
+  if (!run.metrics_problem.empty()) {
+    page.Raw(MissingBlock("metrics.json", run.metrics_problem +
                                               " (written when the run finishes)"));
   }
-
   ConfigSection(page, ctx);
   page.Raw("<footer>Written by <code>dptune report</code> from the files in " +
            EscapeXml(ctx.dir.string()) +
