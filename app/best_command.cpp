@@ -34,23 +34,29 @@ std::string Seconds(double s) {
   return buffer;
 }
 
-// The best.json fields, from a RunStatus sample.
+// The best.json fields a RunStatus sample carries, spelt as best.json spells them (the record's
+// other fields stay out: the sample does not have them), then the live ones.
 nlohmann::json ToBestJson(const messages::RunStatusMessage& r) {
   const std::string state(messages::ToString(r.state));
-  nlohmann::json j;
-  j["run_id"] = r.run_id;
-  j["cost"] = std::isfinite(r.best_cost) ? nlohmann::json(r.best_cost) : nlohmann::json(nullptr);
-  j["gains"] = nlohmann::json::object();
+  results::BestRecord best;
+  best.run_id = r.run_id;
+  best.cost = r.best_cost;  // +inf (no result yet) is null
   for (size_t i = 0; i < r.gain_names.size() && i < r.best_gains.size(); ++i) {
-    j["gains"][r.gain_names[i]] = r.best_gains[i];
+    best.gains.emplace_back(r.gain_names[i], r.best_gains[i]);
   }
-  j["iterations"] = r.iteration;
-  j["evaluations"] = r.evaluations;
-  j["cache_hits"] = r.cache_hits;
-  j["stop_reason"] = state == "finished" || state == "failed" ? r.stop_reason : "running";
-  j["seed"] = r.seed;
-  j["elapsed_s"] = r.elapsed_s;
-  j["state"] = state;
+  best.iterations = static_cast<int>(r.iteration);
+  best.evaluations = static_cast<int64_t>(r.evaluations);
+  best.cache_hits = static_cast<int64_t>(r.cache_hits);
+  best.stop_reason = state == "finished" || state == "failed" ? r.stop_reason : "running";
+  best.seed = r.seed;
+  best.elapsed_s = r.elapsed_s;
+  best.state = state;
+  const nlohmann::json record = results::ToJson(best);
+  nlohmann::json j;
+  for (const char* key : {"run_id", "cost", "gains", "iterations", "evaluations", "cache_hits",
+                          "stop_reason", "seed", "elapsed_s", "state"}) {
+    j[key] = record.at(key);
+  }
   j["max_iterations"] = r.max_iterations;
   j["workers_alive"] = r.workers_alive;
   return j;
