@@ -389,139 +389,176 @@ SvgChart::Frame SvgChart::ComputeFrame() const {
   return f;
 }
 
+namespace {
+
+const char* ScaleName(AxisScale s) { return s == AxisScale::kLog ? "log" : "linear"; }
+
+// Whether a tick at v lies on the axis (within rounding).
+bool InDomain(const AxisFrame& a, double v) {
+  const double lo = std::min(a.lo, a.hi), hi = std::max(a.lo, a.hi);
+  const double eps = (hi - lo) * 1e-9;
+  return v >= lo - eps && v <= hi + eps;
+}
+
+// A marker's shape at (x, y) in pixels: a ringed circle or a red cross.
+std::string MarkerSvg(MarkerShape shape, double x, double y) {
+  if (shape == MarkerShape::kCircle) {
+    return "<circle cx=\"" + Fmt(x) + "\" cy=\"" + Fmt(y) +
+           "\" r=\"5\" fill=\"#ffffff\" stroke=\"#1f2933\" stroke-width=\"2\"/>";
+  }
+  return "<path d=\"M" + Fmt(x - 6) + "," + Fmt(y) + "H" + Fmt(x + 6) + "M" + Fmt(x) + "," +
+         Fmt(y - 6) + "V" + Fmt(y + 6) + "\" stroke=\"#c81e1e\" stroke-width=\"2.5\"/>";
+}
+
+}  // namespace
+
 std::string SvgChart::Render() const {
   const Frame f = ComputeFrame();
-  const std::string& id = options_.id;
-  std::string o;
-  o.reserve(64 * 1024);
-  auto scale_name = [](AxisScale s) { return s == AxisScale::kLog ? "log" : "linear"; };
-  o += "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"chart\" id=\"" + EscapeXml(id) +
-       "\" viewBox=\"0 0 " + std::to_string(options_.width) + " " +
-       std::to_string(options_.height) + "\" width=\"" + std::to_string(options_.width) +
-       "\" height=\"" + std::to_string(options_.height) + "\" role=\"img\" aria-labelledby=\"" +
-       EscapeXml(id) + "-title\" font-family=\"" + kFontFamily + "\" font-size=\"12\"" +
-       " data-x-scale=\"" + scale_name(f.x.scale) + "\" data-x-domain=\"" + Num(f.x.lo) + " " +
-       Num(f.x.hi) + "\" data-x-range=\"" + Num(f.x.p0) + " " + Num(f.x.p1) + "\"" +
-       " data-y-scale=\"" + scale_name(f.y.scale) + "\" data-y-domain=\"" + Num(f.y.lo) + " " +
-       Num(f.y.hi) + "\" data-y-range=\"" + Num(f.y.p0) + " " + Num(f.y.p1) + "\">\n";
-  o += "<title id=\"" + EscapeXml(id) + "-title\">" + EscapeXml(options_.title) + "</title>\n";
-  o += "<defs><clipPath id=\"" + EscapeXml(id) + "-clip\"><rect x=\"" + Fmt(f.left) + "\" y=\"" +
-       Fmt(f.top) + "\" width=\"" + Fmt(f.right - f.left) + "\" height=\"" +
-       Fmt(f.bottom - f.top) + "\"/></clipPath></defs>\n";
-  o += "<rect x=\"0\" y=\"0\" width=\"" + std::to_string(options_.width) + "\" height=\"" +
-       std::to_string(options_.height) + "\" fill=\"#ffffff\"/>\n";
+  std::string out;
+  out.reserve(64 * 1024);
+  RenderOpening(f, out);
+  RenderGrid(f, out);
+  RenderAxes(f, out);
+  RenderGuides(f, out);
+  RenderSeries(f, out);
+  RenderMarkers(f, out);
+  RenderLegend(f, out);
+  out += "</svg>\n";
+  return out;
+}
 
-  // Grid.
-  o += "<g class=\"grid\" stroke-width=\"1\" shape-rendering=\"crispEdges\">\n";
-  auto in_domain = [](const AxisFrame& a, double v) {
-    const double lo = std::min(a.lo, a.hi), hi = std::max(a.lo, a.hi);
-    const double eps = (hi - lo) * 1e-9;
-    return v >= lo - eps && v <= hi + eps;
-  };
+void SvgChart::RenderOpening(const Frame& f, std::string& out) const {
+  const std::string& id = options_.id;
+  out += "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"chart\" id=\"" + EscapeXml(id) +
+         "\" viewBox=\"0 0 " + std::to_string(options_.width) + " " +
+         std::to_string(options_.height) + "\" width=\"" + std::to_string(options_.width) +
+         "\" height=\"" + std::to_string(options_.height) + "\" role=\"img\" aria-labelledby=\"" +
+         EscapeXml(id) + "-title\" font-family=\"" + kFontFamily + "\" font-size=\"12\"" +
+         " data-x-scale=\"" + ScaleName(f.x.scale) + "\" data-x-domain=\"" + Num(f.x.lo) + " " +
+         Num(f.x.hi) + "\" data-x-range=\"" + Num(f.x.p0) + " " + Num(f.x.p1) + "\"" +
+         " data-y-scale=\"" + ScaleName(f.y.scale) + "\" data-y-domain=\"" + Num(f.y.lo) + " " +
+         Num(f.y.hi) + "\" data-y-range=\"" + Num(f.y.p0) + " " + Num(f.y.p1) + "\">\n";
+  out += "<title id=\"" + EscapeXml(id) + "-title\">" + EscapeXml(options_.title) + "</title>\n";
+  out += "<defs><clipPath id=\"" + EscapeXml(id) + "-clip\"><rect x=\"" + Fmt(f.left) + "\" y=\"" +
+         Fmt(f.top) + "\" width=\"" + Fmt(f.right - f.left) + "\" height=\"" +
+         Fmt(f.bottom - f.top) + "\"/></clipPath></defs>\n";
+  out += "<rect x=\"0\" y=\"0\" width=\"" + std::to_string(options_.width) + "\" height=\"" +
+         std::to_string(options_.height) + "\" fill=\"#ffffff\"/>\n";
+}
+
+void SvgChart::RenderGrid(const Frame& f, std::string& out) const {
+  out += "<g class=\"grid\" stroke-width=\"1\" shape-rendering=\"crispEdges\">\n";
   for (double v : f.x.ticks.minor) {
-    if (!in_domain(f.x, v)) continue;
+    if (!InDomain(f.x, v)) continue;
     const std::string px = Fmt(f.x.Map(v));
-    o += "<line x1=\"" + px + "\" y1=\"" + Fmt(f.top) + "\" x2=\"" + px + "\" y2=\"" +
-         Fmt(f.bottom) + "\" stroke=\"" + kMinorGridColour + "\"/>\n";
+    out += "<line x1=\"" + px + "\" y1=\"" + Fmt(f.top) + "\" x2=\"" + px + "\" y2=\"" +
+           Fmt(f.bottom) + "\" stroke=\"" + kMinorGridColour + "\"/>\n";
   }
   for (double v : f.y.ticks.minor) {
-    if (!in_domain(f.y, v)) continue;
+    if (!InDomain(f.y, v)) continue;
     const std::string py = Fmt(f.y.Map(v));
-    o += "<line x1=\"" + Fmt(f.left) + "\" y1=\"" + py + "\" x2=\"" + Fmt(f.right) + "\" y2=\"" +
-         py + "\" stroke=\"" + kMinorGridColour + "\"/>\n";
+    out += "<line x1=\"" + Fmt(f.left) + "\" y1=\"" + py + "\" x2=\"" + Fmt(f.right) + "\" y2=\"" +
+           py + "\" stroke=\"" + kMinorGridColour + "\"/>\n";
   }
   for (double v : f.x.ticks.major) {
-    if (!in_domain(f.x, v)) continue;
+    if (!InDomain(f.x, v)) continue;
     const std::string px = Fmt(f.x.Map(v));
-    o += "<line x1=\"" + px + "\" y1=\"" + Fmt(f.top) + "\" x2=\"" + px + "\" y2=\"" +
-         Fmt(f.bottom) + "\" stroke=\"" + kGridColour + "\"/>\n";
+    out += "<line x1=\"" + px + "\" y1=\"" + Fmt(f.top) + "\" x2=\"" + px + "\" y2=\"" +
+           Fmt(f.bottom) + "\" stroke=\"" + kGridColour + "\"/>\n";
   }
   for (double v : f.y.ticks.major) {
-    if (!in_domain(f.y, v)) continue;
+    if (!InDomain(f.y, v)) continue;
     const std::string py = Fmt(f.y.Map(v));
-    o += "<line x1=\"" + Fmt(f.left) + "\" y1=\"" + py + "\" x2=\"" + Fmt(f.right) + "\" y2=\"" +
-         py + "\" stroke=\"" + kGridColour + "\"/>\n";
+    out += "<line x1=\"" + Fmt(f.left) + "\" y1=\"" + py + "\" x2=\"" + Fmt(f.right) + "\" y2=\"" +
+           py + "\" stroke=\"" + kGridColour + "\"/>\n";
   }
-  o += "</g>\n";
+  out += "</g>\n";
+}
 
+void SvgChart::RenderAxes(const Frame& f, std::string& out) const {
   // Axes: frame, ticks, tick labels, axis labels.
-  o += "<g class=\"axes\" fill=\"" + std::string(kTextColour) + "\">\n";
-  o += "<rect x=\"" + Fmt(f.left) + "\" y=\"" + Fmt(f.top) + "\" width=\"" +
-       Fmt(f.right - f.left) + "\" height=\"" + Fmt(f.bottom - f.top) +
-       "\" fill=\"none\" stroke=\"" + kAxisColour + "\" shape-rendering=\"crispEdges\"/>\n";
+  out += "<g class=\"axes\" fill=\"" + std::string(kTextColour) + "\">\n";
+  out += "<rect x=\"" + Fmt(f.left) + "\" y=\"" + Fmt(f.top) + "\" width=\"" +
+         Fmt(f.right - f.left) + "\" height=\"" + Fmt(f.bottom - f.top) +
+         "\" fill=\"none\" stroke=\"" + kAxisColour + "\" shape-rendering=\"crispEdges\"/>\n";
   for (double v : f.x.ticks.major) {
-    if (!in_domain(f.x, v)) continue;
+    if (!InDomain(f.x, v)) continue;
     const std::string px = Fmt(f.x.Map(v));
-    o += "<line x1=\"" + px + "\" y1=\"" + Fmt(f.bottom) + "\" x2=\"" + px + "\" y2=\"" +
-         Fmt(f.bottom + 5) + "\" stroke=\"" + kAxisColour + "\"/>";
-    o += "<text class=\"tick\" x=\"" + px + "\" y=\"" + Fmt(f.bottom + 19) +
-         "\" text-anchor=\"middle\">" + TickLabelSvg(v, f.x) + "</text>\n";
+    out += "<line x1=\"" + px + "\" y1=\"" + Fmt(f.bottom) + "\" x2=\"" + px + "\" y2=\"" +
+           Fmt(f.bottom + 5) + "\" stroke=\"" + kAxisColour + "\"/>";
+    out += "<text class=\"tick\" x=\"" + px + "\" y=\"" + Fmt(f.bottom + 19) +
+           "\" text-anchor=\"middle\">" + TickLabelSvg(v, f.x) + "</text>\n";
   }
   for (double v : f.y.ticks.major) {
-    if (!in_domain(f.y, v)) continue;
+    if (!InDomain(f.y, v)) continue;
     const std::string py = Fmt(f.y.Map(v));
-    o += "<line x1=\"" + Fmt(f.left - 5) + "\" y1=\"" + py + "\" x2=\"" + Fmt(f.left) +
-         "\" y2=\"" + py + "\" stroke=\"" + kAxisColour + "\"/>";
-    o += "<text class=\"tick\" x=\"" + Fmt(f.left - 8) + "\" y=\"" + Fmt(f.y.Map(v) + 4) +
-         "\" text-anchor=\"end\">" + TickLabelSvg(v, f.y) + "</text>\n";
+    out += "<line x1=\"" + Fmt(f.left - 5) + "\" y1=\"" + py + "\" x2=\"" + Fmt(f.left) +
+           "\" y2=\"" + py + "\" stroke=\"" + kAxisColour + "\"/>";
+    out += "<text class=\"tick\" x=\"" + Fmt(f.left - 8) + "\" y=\"" + Fmt(f.y.Map(v) + 4) +
+           "\" text-anchor=\"end\">" + TickLabelSvg(v, f.y) + "</text>\n";
   }
-  o += "<text class=\"axis-label\" x=\"" + Fmt(0.5 * (f.left + f.right)) + "\" y=\"" +
-       Fmt(options_.height - 10.0) + "\" text-anchor=\"middle\" font-size=\"13\">" +
-       EscapeXml(options_.x.label) + "</text>\n";
+  out += "<text class=\"axis-label\" x=\"" + Fmt(0.5 * (f.left + f.right)) + "\" y=\"" +
+         Fmt(options_.height - 10.0) + "\" text-anchor=\"middle\" font-size=\"13\">" +
+         EscapeXml(options_.x.label) + "</text>\n";
   const double cy = 0.5 * (f.top + f.bottom);
-  o += "<text class=\"axis-label\" x=\"16\" y=\"" + Fmt(cy) +
-       "\" text-anchor=\"middle\" font-size=\"13\" transform=\"rotate(-90 16 " + Fmt(cy) +
-       ")\">" + EscapeXml(options_.y.label) + "</text>\n";
-  o += "</g>\n";
+  out += "<text class=\"axis-label\" x=\"16\" y=\"" + Fmt(cy) +
+         "\" text-anchor=\"middle\" font-size=\"13\" transform=\"rotate(-90 16 " + Fmt(cy) +
+         ")\">" + EscapeXml(options_.y.label) + "</text>\n";
+  out += "</g>\n";
+}
 
+void SvgChart::RenderGuides(const Frame& f, std::string& out) const {
   // Reference lines.
   for (const ReferenceLine& r : reference_lines_) {
     if (!Usable(r.y, f.y.scale)) continue;
     const std::string py = Fmt(f.y.Map(r.y));
-    o += "<line class=\"reference\" x1=\"" + Fmt(f.left) + "\" y1=\"" + py + "\" x2=\"" +
-         Fmt(f.right) + "\" y2=\"" + py + "\" stroke=\"#3e4c59\" stroke-width=\"1\"" +
-         " stroke-dasharray=\"2 3\"/>\n";
+    out += "<line class=\"reference\" x1=\"" + Fmt(f.left) + "\" y1=\"" + py + "\" x2=\"" +
+           Fmt(f.right) + "\" y2=\"" + py + "\" stroke=\"#3e4c59\" stroke-width=\"1\"" +
+           " stroke-dasharray=\"2 3\"/>\n";
   }
 
   // Vertical lines (within the x range), labelled at the top.
   for (const VerticalLine& v : vertical_lines_) {
     if (!Usable(v.x, f.x.scale) || v.x < f.x.lo || v.x > f.x.hi) continue;
     const std::string px = Fmt(f.x.Map(v.x));
-    o += "<line class=\"vertical\" x1=\"" + px + "\" y1=\"" + Fmt(f.top) + "\" x2=\"" + px +
-         "\" y2=\"" + Fmt(f.bottom) + "\" stroke=\"#7b8794\" stroke-width=\"1\"" +
-         " stroke-dasharray=\"4 3\"/>\n";
+    out += "<line class=\"vertical\" x1=\"" + px + "\" y1=\"" + Fmt(f.top) + "\" x2=\"" + px +
+           "\" y2=\"" + Fmt(f.bottom) + "\" stroke=\"#7b8794\" stroke-width=\"1\"" +
+           " stroke-dasharray=\"4 3\"/>\n";
     if (!v.label.empty()) {
-      o += "<text class=\"vertical-label\" x=\"" + Fmt(f.x.Map(v.x) + 3) + "\" y=\"" +
-           Fmt(f.top + 11) + "\" font-size=\"10\" fill=\"#52606d\">" + EscapeXml(v.label) +
-           "</text>\n";
+      out += "<text class=\"vertical-label\" x=\"" + Fmt(f.x.Map(v.x) + 3) + "\" y=\"" +
+             Fmt(f.top + 11) + "\" font-size=\"10\" fill=\"#52606d\">" + EscapeXml(v.label) +
+             "</text>\n";
     }
   }
+}
 
-  // Data.
-  o += "<g class=\"data\" clip-path=\"url(#" + EscapeXml(id) + "-clip)\">\n";
+void SvgChart::RenderSeries(const Frame& f, std::string& out) const {
+  const std::string& id = options_.id;
+  // Lines and points, clipped to the plot.
+  out += "<g class=\"data\" clip-path=\"url(#" + EscapeXml(id) + "-clip)\">\n";
   for (const Series& s : series_) {
     const std::string attrs = " data-series=\"" + EscapeXml(s.name) + "\" data-source=\"" +
-                              EscapeXml(s.source) + "\" data-columns=\"" +
-                              EscapeXml(s.columns) + "\"";
+                              EscapeXml(s.source) + "\" data-columns=\"" + EscapeXml(s.columns) +
+                              "\"";
     const size_t n = std::min(s.x.size(), s.y.size());
     if (s.kind == SeriesKind::kPoints) {
-      o += "<g class=\"series\"" + attrs + " fill=\"" + PaletteColour(s.colour) +
-           "\" fill-opacity=\"0.8\">\n";
+      out += "<g class=\"series\"" + attrs + " fill=\"" + PaletteColour(s.colour) +
+             "\" fill-opacity=\"0.8\">\n";
       for (size_t i = 0; i < n; ++i) {
         if (!Usable(s.x[i], f.x.scale) || !Usable(s.y[i], f.y.scale)) continue;
-        o += "<circle cx=\"" + Fmt(f.x.Map(s.x[i])) + "\" cy=\"" + Fmt(f.y.Map(s.y[i])) +
-             "\" r=\"3\"/>";
+        out += "<circle cx=\"" + Fmt(f.x.Map(s.x[i])) + "\" cy=\"" + Fmt(f.y.Map(s.y[i])) +
+               "\" r=\"3\"/>";
       }
-      o += "\n</g>\n";
+      out += "\n</g>\n";
       continue;
     }
     std::string points;
     auto flush = [&] {
       if (points.empty()) return;
-      o += "<polyline class=\"series\"" + attrs + " fill=\"none\" stroke=\"" +
-           PaletteColour(s.colour) + "\" stroke-width=\"1.8\" stroke-linejoin=\"round\"" +
-           " stroke-linecap=\"round\"" + (s.dashed ? " stroke-dasharray=\"7 4\"" : "") +
-           " points=\"" + points + "\"/>\n";
+      out += "<polyline class=\"series\"" + attrs + " fill=\"none\" stroke=\"" +
+             PaletteColour(s.colour) + "\" stroke-width=\"1.8\" stroke-linejoin=\"round\"" +
+             " stroke-linecap=\"round\"" + (s.dashed ? " stroke-dasharray=\"7 4\"" : "") +
+             " points=\"" + points + "\"/>\n";
       points.clear();
     };
     for (size_t i = 0; i < n; ++i) {
@@ -536,27 +573,22 @@ std::string SvgChart::Render() const {
     }
     flush();
   }
-  o += "</g>\n";
+  out += "</g>\n";
+}
 
-  // Markers.
-  auto marker_shape = [](MarkerShape shape, double x, double y) {
-    if (shape == MarkerShape::kCircle) {
-      return "<circle cx=\"" + Fmt(x) + "\" cy=\"" + Fmt(y) +
-             "\" r=\"5\" fill=\"#ffffff\" stroke=\"#1f2933\" stroke-width=\"2\"/>";
-    }
-    return "<path d=\"M" + Fmt(x - 6) + "," + Fmt(y) + "H" + Fmt(x + 6) + "M" + Fmt(x) + "," +
-           Fmt(y - 6) + "V" + Fmt(y + 6) + "\" stroke=\"#c81e1e\" stroke-width=\"2.5\"/>";
-  };
-  o += "<g class=\"markers\">\n";
+void SvgChart::RenderMarkers(const Frame& f, std::string& out) const {
+  out += "<g class=\"markers\">\n";
   for (const Marker& m : markers_) {
     if (!Usable(m.x, f.x.scale) || !Usable(m.y, f.y.scale)) continue;
-    o += "<g class=\"marker\" data-label=\"" + EscapeXml(m.label) + "\">" +
-         marker_shape(m.shape, f.x.Map(m.x), f.y.Map(m.y)) + "</g>\n";
+    out += "<g class=\"marker\" data-label=\"" + EscapeXml(m.label) + "\">" +
+           MarkerSvg(m.shape, f.x.Map(m.x), f.y.Map(m.y)) + "</g>\n";
   }
-  o += "</g>\n";
+  out += "</g>\n";
+}
 
-  // Legend: one row above the plot.
-  o += "<g class=\"legend\" fill=\"" + std::string(kTextColour) + "\">\n";
+// One row above the plot, wrapped to more when it does not fit: series, reference lines, markers.
+void SvgChart::RenderLegend(const Frame& f, std::string& out) const {
+  out += "<g class=\"legend\" fill=\"" + std::string(kTextColour) + "\">\n";
   const std::vector<double> widths = LegendWidths();
   size_t item = 0;
   double lx = f.left;
@@ -574,43 +606,41 @@ std::string SvgChart::Render() const {
     if (s.name.empty()) continue;
     const double w = place();
     if (s.kind == SeriesKind::kPoints) {
-      o += "<circle cx=\"" + Fmt(lx + 11) + "\" cy=\"" + Fmt(ly - 4) + "\" r=\"3.5\" fill=\"" +
-           PaletteColour(s.colour) + "\"/>";
+      out += "<circle cx=\"" + Fmt(lx + 11) + "\" cy=\"" + Fmt(ly - 4) + "\" r=\"3.5\" fill=\"" +
+             PaletteColour(s.colour) + "\"/>";
     } else {
-      o += "<line x1=\"" + Fmt(lx) + "\" y1=\"" + Fmt(ly - 4) + "\" x2=\"" + Fmt(lx + 24) +
-           "\" y2=\"" + Fmt(ly - 4) + "\" stroke=\"" + PaletteColour(s.colour) +
-           "\" stroke-width=\"2.2\"" + (s.dashed ? " stroke-dasharray=\"7 4\"" : "") + "/>";
+      out += "<line x1=\"" + Fmt(lx) + "\" y1=\"" + Fmt(ly - 4) + "\" x2=\"" + Fmt(lx + 24) +
+             "\" y2=\"" + Fmt(ly - 4) + "\" stroke=\"" + PaletteColour(s.colour) +
+             "\" stroke-width=\"2.2\"" + (s.dashed ? " stroke-dasharray=\"7 4\"" : "") + "/>";
     }
-    o += "<text x=\"" + Fmt(lx + 30) + "\" y=\"" + Fmt(ly) + "\">" + EscapeXml(s.name) +
-         "</text>\n";
+    out +=
+        "<text x=\"" + Fmt(lx + 30) + "\" y=\"" + Fmt(ly) + "\">" + EscapeXml(s.name) + "</text>\n";
     lx += w;
   }
   for (const ReferenceLine& r : reference_lines_) {
     if (r.label.empty()) continue;
     const double w = place();
-    o += "<line x1=\"" + Fmt(lx) + "\" y1=\"" + Fmt(ly - 4) + "\" x2=\"" + Fmt(lx + 24) +
-         "\" y2=\"" + Fmt(ly - 4) + "\" stroke=\"#3e4c59\" stroke-dasharray=\"2 3\"/>";
-    o += "<text x=\"" + Fmt(lx + 30) + "\" y=\"" + Fmt(ly) + "\">" + EscapeXml(r.label) +
-         "</text>\n";
+    out += "<line x1=\"" + Fmt(lx) + "\" y1=\"" + Fmt(ly - 4) + "\" x2=\"" + Fmt(lx + 24) +
+           "\" y2=\"" + Fmt(ly - 4) + "\" stroke=\"#3e4c59\" stroke-dasharray=\"2 3\"/>";
+    out += "<text x=\"" + Fmt(lx + 30) + "\" y=\"" + Fmt(ly) + "\">" + EscapeXml(r.label) +
+           "</text>\n";
     lx += w;
   }
   for (const Marker& m : markers_) {
     if (m.label.empty()) continue;
     const double w = place();
-    o += marker_shape(m.shape, lx + 8, ly - 4);
-    o += "<text x=\"" + Fmt(lx + 20) + "\" y=\"" + Fmt(ly) + "\">" + EscapeXml(m.label) +
-         "</text>\n";
+    out += MarkerSvg(m.shape, lx + 8, ly - 4);
+    out += "<text x=\"" + Fmt(lx + 20) + "\" y=\"" + Fmt(ly) + "\">" + EscapeXml(m.label) +
+           "</text>\n";
     lx += w;
   }
-  o += "</g>\n</svg>\n";
-  return o;
+  out += "</g>\n";
 }
 
 nlohmann::json SvgChart::DataJson() const {
-  auto scale_name = [](AxisScale s) { return s == AxisScale::kLog ? "log" : "linear"; };
   nlohmann::json j;
-  j["x_scale"] = scale_name(options_.x.scale);
-  j["y_scale"] = scale_name(options_.y.scale);
+  j["x_scale"] = ScaleName(options_.x.scale);
+  j["y_scale"] = ScaleName(options_.y.scale);
   j["x_label"] = options_.x.label;
   j["y_label"] = options_.y.label;
   j["series"] = nlohmann::json::array();

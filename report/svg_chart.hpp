@@ -126,6 +126,14 @@ class SvgChart {
  private:
   struct Frame;
   Frame ComputeFrame() const;
+  // The parts of Render, in drawing order; each appends its SVG to `out`.
+  void RenderOpening(const Frame& f, std::string& out) const;  ///< <svg>, title, clip, background
+  void RenderGrid(const Frame& f, std::string& out) const;
+  void RenderAxes(const Frame& f, std::string& out) const;  ///< frame, ticks, labels
+  void RenderGuides(const Frame& f, std::string& out) const;  ///< reference and vertical lines
+  void RenderSeries(const Frame& f, std::string& out) const;
+  void RenderMarkers(const Frame& f, std::string& out) const;
+  void RenderLegend(const Frame& f, std::string& out) const;
   /// Widths of the legend's items (series, reference lines, markers) and the rows they fill.
   std::vector<double> LegendWidths() const;
   int LegendRows() const;
