@@ -128,8 +128,10 @@ int RunWithLocalWorkers(const RunCommandOptions& options) {
   }
   const int workers = o.workers > 0 ? o.workers : DefaultThreads();
   const std::string tag = o.private_run ? UniqueTag() : std::string();
-  const std::string worker_config = dds::LoopbackConfigXml(tag);
-  const std::string coordinator_config = dds::LoopbackConfigXml(tag, true);
+  // The workers announce themselves to nobody: the coordinator finds them, they never find each
+  // other (their idle traffic grows with their number, not its square; docs/dds.md).
+  const std::string worker_config = dds::LocalWorkerConfigXml(tag);
+  const std::string coordinator_config = dds::LocalCoordinatorConfigXml(tag);
   // --security: the coordinator has --identity (default coordinator), worker process K has
   // worker-K of the same directory. Every file is checked before any process starts.
   const SecurityOptions& security = RunSecurity();

@@ -9,9 +9,15 @@
 #       iterations);
 #   (b) coordinator capacity with zero-cost episodes (`worker --fake-episode-us 0`): 1..32 worker
 #       processes, 60 iterations x 2000 particles; the coordinator's CPU per evaluation; its peak
-#       RSS on a 40,000-evaluation run.
-# Usage: bench/dds_bench.sh [path/to/dptune] [a|a5|b|cpu|all]   (REPEAT=n, default 3; cpu: only
-# the CPU per evaluation and the peak RSS of (b))
+#       RSS on a 40,000-evaluation run;
+#   (b32) 2 and 32 zero-cost workers, each with `run -w`'s discovery (workers announce themselves
+#       to nobody) and with every participant announcing (as before 2026-12-18), interleaved;
+#   (idle) 8, 16 and 32 idle workers, no coordinator: their CPU over 10 s, both discoveries.
+# The workers and the coordinator use the Cyclone configs of `dptune run -w`
+# (dds::LocalWorkerConfigXml / LocalCoordinatorConfigXml, mirrored below); DISCOVERY=all gives
+# every participant LoopbackConfigXml (all announce, all find each other).
+# Usage: bench/dds_bench.sh [path/to/dptune] [a|a5|b|b32|idle|cpu|all]   (REPEAT=n, default 3;
+# cpu: only the CPU per evaluation and the peak RSS of (b))
 set -euo pipefail
 DPTUNE=$(realpath "${1:-build/bin/dptune}")
 WHAT=${2:-all}
@@ -41,8 +47,15 @@ config() {  # iterations swarm_size [t_final]
       "$SRC/configs/paper.textproto" > "$WORK/c-$1-$2-${3:-1500}.textproto"
   echo "$WORK/c-$1-$2-${3:-1500}.textproto"
 }
-loopback() {  # tag: a loopback-only Cyclone config with its own discovery tag
-  echo "<CycloneDDS><Domain Id=\"any\"><General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>100</MaxAutoParticipantIndex><Tag>$1</Tag></Discovery></Domain></CycloneDDS>"
+DISCOVERY=${DISCOVERY:-local}
+loopback() {  # tag [worker|coordinator]: a loopback-only Cyclone config with its own discovery tag
+  local peers="" extra=""
+  if [ "$DISCOVERY" = local ] && [ "${2:-}" = worker ]; then
+    peers='<Peers><Peer Address="127.0.0.1:1"/></Peers>'  # dds::kNowherePeer: announce to nobody
+  elif [ "$DISCOVERY" = local ] && [ "${2:-}" = coordinator ]; then
+    extra='<SPDPInterval>1000ms</SPDPInterval>'
+  fi
+  echo "<CycloneDDS><Domain Id=\"any\"><General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>100</MaxAutoParticipantIndex>$peers<Tag>$1</Tag>$extra</Discovery></Domain></CycloneDDS>"
 }
 
 echo "# machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), load $(cut -d' ' -f1-3 /proc/loadavg)"
@@ -73,20 +86,19 @@ in_process_vs_dds() {  # label config
 # <workers' user+sys s>".
 capacity_run() {  # n config tag out
   local n=$1 cfg=$2 tag=$3 out=$4 pids=() w
-  export CYCLONEDDS_URI; CYCLONEDDS_URI=$(loopback "$tag")
   for w in $(seq "$n"); do
-    /usr/bin/time -f "%U %S" -o "$WORK/worker-$w.txt" \
+    CYCLONEDDS_URI=$(loopback "$tag" worker) /usr/bin/time -f "%U %S" -o "$WORK/worker-$w.txt" \
       "$DPTUNE" --log-level warn worker --threads 1 --fake-episode-us 0 --name "b$w" &
     pids+=($!)
   done
   sleep 3
-  /usr/bin/time -f "%U %S %M" -o "$WORK/time.txt" "$DPTUNE" --log-level warn coordinator -q \
+  CYCLONEDDS_URI=$(loopback "$tag" coordinator) /usr/bin/time -f "%U %S %M" -o "$WORK/time.txt" \
+    "$DPTUNE" --log-level warn coordinator -q \
     -c "$cfg" -o "$out" --min-workers "$n" --run-id "bench-$n-$RANDOM" > /dev/null
   # The pids are GNU time's: SIGTERM goes to the workers under them (time would die of it and
   # leave the workers running), then time reports when its worker has left.
   for w in "${pids[@]}"; do pkill -TERM -P "$w" || true; done
   wait "${pids[@]}" || true
-  unset CYCLONEDDS_URI
   read -r user sys rss < "$WORK/time.txt"
   local workers_cpu
   workers_cpu=$(cat "$WORK"/worker-*.txt | awk '{s += $1 + $2} END {print s}')
@@ -112,6 +124,54 @@ if [ "$WHAT" = b ] || [ "$WHAT" = all ]; then
       rates+=("$rate")
     done
     echo "$n workers: $(summary "${rates[@]}") evaluations/s"
+  done
+fi
+if [ "$WHAT" = b32 ]; then
+  echo "## (b32) 2 and 32 workers, run -w's discovery (local) vs every participant announcing (all)"
+  B=$(config 60 2000)
+  declare -A got
+  for i in $(seq "$REPEAT"); do
+    for n in 2 32; do
+      for d in local all; do
+        read -r rate _ < <(DISCOVERY=$d capacity_run "$n" "$B" "bench-$$-$n-$d-$i" "$WORK/b32-$n-$d-$i")
+        got[$n-$d]="${got[$n-$d]:-} $rate"
+      done
+    done
+  done
+  for key in 2-local 32-local 2-all 32-all; do
+    # shellcheck disable=SC2086
+    echo "$key: $(summary ${got[$key]}) evaluations/s (in order:${got[$key]})"
+  done
+  for d in local all; do
+    # shellcheck disable=SC2086
+    echo "32 / 2 workers, $d, per repeat: $(summary $(paste <(printf '%s\n' ${got[32-$d]}) \
+      <(printf '%s\n' ${got[2-$d]}) | awk '{printf "%.3f\n", $1 / $2}'))"
+  done
+fi
+if [ "$WHAT" = idle ]; then
+  echo "## (idle) N idle workers, no coordinator: CPU ticks (1/100 s) over 10 s after 8 s"
+  declare -A ticks
+  for i in $(seq "$REPEAT"); do
+    for n in ${IDLE_SIZES:-8 16 32}; do
+      for d in local all; do
+        pids=()
+        for w in $(seq "$n"); do
+          CYCLONEDDS_URI=$(DISCOVERY=$d loopback "idle-$$-$n-$d-$i" worker) \
+            "$DPTUNE" --log-level warn worker --threads 1 --name "i$w" &
+          pids+=($!)
+        done
+        sleep 8
+        a=0; for p in "${pids[@]}"; do a=$((a + $(cut -d' ' -f14 /proc/"$p"/stat) + $(cut -d' ' -f15 /proc/"$p"/stat))); done
+        sleep 10
+        b=0; for p in "${pids[@]}"; do b=$((b + $(cut -d' ' -f14 /proc/"$p"/stat) + $(cut -d' ' -f15 /proc/"$p"/stat))); done
+        kill "${pids[@]}"; wait "${pids[@]}" 2> /dev/null || true
+        ticks[$n-$d]="${ticks[$n-$d]:-} $((b - a))"
+      done
+    done
+  done
+  for key in 8-local 16-local 32-local 8-all 16-all 32-all; do
+    # shellcheck disable=SC2086
+    echo "$key: $(summary ${ticks[$key]}) ticks"
   done
 fi
 if [ "$WHAT" = b ] || [ "$WHAT" = cpu ] || [ "$WHAT" = all ]; then

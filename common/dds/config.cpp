@@ -132,6 +132,10 @@ Status CycloneConfigOptions::Validate() const {
       return InvalidArgument("peers[" + std::to_string(i) + "] is empty");
     }
   }
+  if (!announce && !peers.empty()) {
+    return InvalidArgument("peers: a participant that does not announce itself (announce = "
+                           "false) has no peers; it is found by those it would list");
+  }
   if (lease_duration && lease_duration->count() <= 0) {
     return FieldError("lease_duration", Ms(*lease_duration), "must be > 0");
   }
@@ -157,9 +161,11 @@ Expected<std::string> BuildConfigXml(const CycloneConfigOptions& o) {
   x += "</General><Discovery><ParticipantIndex>auto</ParticipantIndex>";
   x += "<MaxAutoParticipantIndex>" + std::to_string(o.max_auto_participant_index) +
        "</MaxAutoParticipantIndex>";
-  if (!o.peers.empty()) {
+  const std::vector<std::string> peers =
+      o.announce ? o.peers : std::vector<std::string>{kNowherePeer};
+  if (!peers.empty()) {
     x += "<Peers>";
-    for (const auto& p : o.peers) x += "<Peer Address=\"" + Escape(p) + "\"/>";
+    for (const auto& p : peers) x += "<Peer Address=\"" + Escape(p) + "\"/>";
     x += "</Peers>";
   }
   if (!o.tag.empty()) x += "<Tag>" + Escape(o.tag) + "</Tag>";
@@ -179,6 +185,23 @@ std::string LoopbackConfigXml(const std::string& tag, bool zero_writer_linger) {
   CycloneConfigOptions o;
   o.tag = tag;
   if (zero_writer_linger) o.writer_linger = std::chrono::milliseconds(0);
+  auto xml = BuildConfigXml(o);
+  return xml.ok() ? std::move(xml).value() : std::string();
+}
+
+std::string LocalCoordinatorConfigXml(const std::string& tag) {
+  CycloneConfigOptions o;
+  o.tag = tag;
+  o.writer_linger = std::chrono::milliseconds(0);
+  o.spdp_interval = std::chrono::seconds(1);
+  auto xml = BuildConfigXml(o);
+  return xml.ok() ? std::move(xml).value() : std::string();
+}
+
+std::string LocalWorkerConfigXml(const std::string& tag) {
+  CycloneConfigOptions o;
+  o.tag = tag;
+  o.announce = false;
   auto xml = BuildConfigXml(o);
   return xml.ok() ? std::move(xml).value() : std::string();
 }

@@ -45,6 +45,13 @@ struct CycloneConfigOptions {
   /// Discovery/Peers/Peer@Address (host or host:port); may hold ${VAR:-default}, expanded by
   /// Cyclone.
   std::vector<std::string> peers;
+  /// false: the participant announces itself (SPDP) to nobody, and is found through the
+  /// announcements of others, which it answers. `dptune run -w N`'s workers: each finds the
+  /// coordinator (and `dptune status`) and is found by it, but no worker finds another, so their
+  /// discovery and liveliness traffic grows with N, not N² (docs/dds.md, "Discovery"). With
+  /// unicast discovery Cyclone probes every participant index when the peer list is empty, so
+  /// the list is one loopback port where nothing listens (kNowherePeer); needs `peers` empty.
+  bool announce = true;
   /// Discovery/Tag: participants with different tags ignore each other. Empty: not set.
   std::string tag;
   /// Discovery/LeaseDuration (participant lease; default 10 s). Unset: Cyclone's default.
@@ -68,6 +75,17 @@ Expected<std::string> BuildConfigXml(const CycloneConfigOptions& options);
 /// zero_writer_linger, Internal/WriterLingerDuration 0 (for the coordinator, which deletes the
 /// writer of a worker it has lost).
 std::string LoopbackConfigXml(const std::string& tag = "", bool zero_writer_linger = false);
+
+/// `dptune run -w N` on loopback (Discovery/Tag `tag`): its coordinator announces itself every
+/// second (Discovery/SPDPInterval 1 s; a worker that starts after it is found within that) with
+/// writer linger 0; its workers announce themselves to nobody (CycloneConfigOptions::announce):
+/// the coordinator finds them, they never find each other.
+std::string LocalCoordinatorConfigXml(const std::string& tag);
+std::string LocalWorkerConfigXml(const std::string& tag);
+
+/// Where a participant that does not announce itself sends its announcements: UDP port 1 of
+/// loopback (tcpmux's, never a DDS port; nothing listens there).
+inline constexpr const char* kNowherePeer = "127.0.0.1:1";
 
 /// What `dptune status` and `dptune best` use when CYCLONEDDS_URI is unset: the interface Cyclone
 /// picks by default (as a coordinator or worker without CYCLONEDDS_URI uses it) and loopback

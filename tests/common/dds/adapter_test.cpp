@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
+#include <map>
 #include <string>
 #include <thread>
 #include <vector>
@@ -122,7 +123,76 @@ int RunChildIfRequested() {
   }
 }
 
+// Child process for the discovery test: DPTUNE_DDS_TEST_SIBLING=<worker id> and
+// DPTUNE_DDS_TEST_ANNOUNCE=0/1 (LocalWorkerConfigXml, or LoopbackConfigXml which announces). It
+// reads the WorkerStatus topic and publishes its own every 200 ms, with host = "saw <n>": the
+// number of other workers whose status it has seen.
+int RunSiblingIfRequested() {
+  const char* worker = std::getenv("DPTUNE_DDS_TEST_SIBLING");
+  if (worker == nullptr) return 0;
+  auto fail = [](const Status& s) {
+    std::fprintf(stderr, "sibling: %s\n", s.message().c_str());
+    std::_Exit(3);
+  };
+  const std::string tag = std::getenv("DPTUNE_DDS_TEST_TAG");
+  ParticipantOptions o;
+  o.domain_id = static_cast<uint32_t>(std::atoi(std::getenv("DPTUNE_DDS_TEST_DOMAIN")));
+  o.config = std::string(std::getenv("DPTUNE_DDS_TEST_ANNOUNCE")) == "1" ? LoopbackConfigXml(tag)
+                                                                          : LocalWorkerConfigXml(tag);
+  auto p = Participant::Create(o);
+  if (!p.ok()) fail(p.status());
+  auto topic = WorkerStatusTopic::Create(*p, std::getenv("DPTUNE_DDS_TEST_TOPIC"));
+  if (!topic.ok()) fail(topic.status());
+  auto pub = p->CreatePublisher();
+  auto sub = p->CreateSubscriber();
+  if (!pub.ok()) fail(pub.status());
+  if (!sub.ok()) fail(sub.status());
+  auto w = Writer<dptune_dds_WorkerStatus>::Create(*pub, *topic, WorkerStatusWriterQos());
+  if (!w.ok()) fail(w.status());
+  auto r = Reader<dptune_dds_WorkerStatus>::Create(*sub, *topic, WorkerStatusReaderQos());
+  if (!r.ok()) fail(r.status());
+  std::vector<std::string> seen;
+  for (;;) {
+    auto n = r->Take(
+        [&](const dptune_dds_WorkerStatus& x, const SampleMeta&) {
+          const std::string id = ToString(x.worker_id);
+          if (id != worker && std::find(seen.begin(), seen.end(), id) == seen.end()) {
+            seen.push_back(id);
+          }
+        },
+        [](const dptune_dds_WorkerStatus&, const SampleMeta&) {});
+    if (!n.ok()) fail(n.status());
+    Sample<dptune_dds_WorkerStatus> s;
+    if (Status st = CopyString(s->worker_id, worker, "worker_id"); !st.ok()) fail(st);
+    const std::string saw = "saw " + std::to_string(seen.size());
+    if (Status st = CopyString(s->host, saw, "host"); !st.ok()) fail(st);
+    s->pid = static_cast<int32_t>(getpid());
+    s->slots = 1;
+    s->state = dptune_dds_WORKER_IDLE;
+    if (Status st = w->Write(s.get()); !st.ok()) fail(st);
+    std::this_thread::sleep_for(200ms);
+  }
+}
+
+[[maybe_unused]] const int kSiblingMode = RunSiblingIfRequested();
+
 [[maybe_unused]] const int kChildMode = RunChildIfRequested();
+
+// Starts this test binary again as a child process with `extra` added to the environment (the
+// child modes above pick it up); -1 when it cannot be started.
+pid_t SpawnSelf(const std::vector<std::string>& extra) {
+  std::vector<std::string> env;
+  for (char** e = environ; *e != nullptr; ++e) env.emplace_back(*e);
+  env.insert(env.end(), extra.begin(), extra.end());
+  std::vector<char*> envp;
+  for (auto& s : env) envp.push_back(s.data());
+  envp.push_back(nullptr);
+  char self[] = "/proc/self/exe";
+  char* argv[] = {self, nullptr};
+  pid_t child = -1;
+  if (posix_spawn(&child, "/proc/self/exe", nullptr, nullptr, argv, envp.data()) != 0) return -1;
+  return child;
+}
 
 // ---------------------------------------------------------------------------------------------
 
@@ -511,19 +581,10 @@ TEST(DdsAdapterTest, KilledWorkerProcessBecomesNotAlive) {
   auto sub = MUST(p.CreateSubscriber());
   auto r = MUST(Reader<dptune_dds_WorkerStatus>::Create(sub, topic, WorkerStatusReaderQos()));
 
-  std::vector<std::string> env;
-  for (char** e = environ; *e != nullptr; ++e) env.emplace_back(*e);
-  env.push_back("DPTUNE_DDS_TEST_CHILD=child-worker");
-  env.push_back("DPTUNE_DDS_TEST_DOMAIN=" + std::to_string(domain));
-  env.push_back("DPTUNE_DDS_TEST_TAG=" + Tag());
-  env.push_back("DPTUNE_DDS_TEST_TOPIC=" + topic_name);
-  std::vector<char*> envp;
-  for (auto& s : env) envp.push_back(s.data());
-  envp.push_back(nullptr);
-  char self[] = "/proc/self/exe";
-  char* argv[] = {self, nullptr};
-  pid_t child = -1;
-  ASSERT_EQ(posix_spawn(&child, "/proc/self/exe", nullptr, nullptr, argv, envp.data()), 0);
+  const pid_t child = SpawnSelf({"DPTUNE_DDS_TEST_CHILD=child-worker",
+                                 "DPTUNE_DDS_TEST_DOMAIN=" + std::to_string(domain),
+                                 "DPTUNE_DDS_TEST_TAG=" + Tag(), "DPTUNE_DDS_TEST_TOPIC=" + topic_name});
+  ASSERT_GT(child, 0);
 
   int alive = 0;
   int32_t child_pid = 0;
@@ -562,6 +623,67 @@ TEST(DdsAdapterTest, KilledWorkerProcessBecomesNotAlive) {
   std::printf("[ info ] liveliness loss seen %.3f s after SIGKILL (%s)\n", seconds,
               state == InstanceState::kDisposed ? "NOT_ALIVE_DISPOSED" : "NOT_ALIVE_NO_WRITERS");
   EXPECT_EQ(lost, "child-worker");
+}
+
+// `run -w N`'s discovery (LocalWorkerConfigXml / LocalCoordinatorConfigXml): a coordinator finds
+// workers that announce themselves to nobody, and those workers never find each other, so their
+// discovery and liveliness traffic grows with N, not N². The control: workers that announce
+// (LoopbackConfigXml) do find each other, so the probe would see it. Real processes: Cyclone has
+// one discovery instance per process and domain.
+TEST(DdsAdapterTest, WorkersThatDoNotAnnounceAreFoundButNeverFindEachOther) {
+  for (const bool announce : {false, true}) {
+    SCOPED_TRACE(announce ? "workers announce (control)" : "workers do not announce");
+    const uint32_t domain = (BaseDomain() + (announce ? 6 : 5)) % 230;
+    ParticipantOptions o;
+    o.domain_id = domain;
+    o.config = announce ? LoopbackConfigXml(Tag()) : LocalCoordinatorConfigXml(Tag());
+    Participant p = MUST(Participant::Create(o));
+    const std::string topic_name = Unique(announce ? "loud_WorkerStatus" : "quiet_WorkerStatus");
+    auto topic = MUST(WorkerStatusTopic::Create(p, topic_name));
+    auto sub = MUST(p.CreateSubscriber());
+    auto r = MUST(Reader<dptune_dds_WorkerStatus>::Create(sub, topic, WorkerStatusReaderQos()));
+
+    std::vector<pid_t> children;
+    for (const char* name : {"sibling-a", "sibling-b"}) {
+      const pid_t child = SpawnSelf({std::string("DPTUNE_DDS_TEST_SIBLING=") + name,
+                                     std::string("DPTUNE_DDS_TEST_ANNOUNCE=") + (announce ? "1" : "0"),
+                                     "DPTUNE_DDS_TEST_DOMAIN=" + std::to_string(domain),
+                                     "DPTUNE_DDS_TEST_TAG=" + Tag(),
+                                     "DPTUNE_DDS_TEST_TOPIC=" + topic_name});
+      ASSERT_GT(child, 0);
+      children.push_back(child);
+    }
+    std::map<std::string, std::string> saw;  // worker id -> its latest "saw <n>"
+    auto take = [&](const dptune_dds_WorkerStatus& x, const SampleMeta&) {
+      saw[ToString(x.worker_id)] = ToString(x.host);
+    };
+    const bool both = TakeUntil<dptune_dds_WorkerStatus>(p, r, [&] { return saw.size() == 2; }, take);
+    // Time for the siblings to find each other if they can (announcing participants on loopback
+    // match in well under a second; DDS-NOTES.md), then their latest word.
+    const auto settle = std::chrono::steady_clock::now() + 2500ms;
+    TakeUntil<dptune_dds_WorkerStatus>(
+        p, r, [&] { return std::chrono::steady_clock::now() > settle; }, take);
+    // A killed worker is still seen to go (its liveliness reaches the participant that found it).
+    bool lost = false;
+    if (both) {
+      kill(children[0], SIGKILL);
+      TakeUntil<dptune_dds_WorkerStatus>(
+          p, r, [&] { return lost; }, take,
+          [&](const dptune_dds_WorkerStatus& key, const SampleMeta& meta) {
+            lost = lost || (ToString(key.worker_id) == "sibling-a" &&
+                            meta.instance_state != InstanceState::kAlive);
+          });
+    }
+    for (pid_t child : children) {
+      kill(child, SIGKILL);
+      waitpid(child, nullptr, 0);
+    }
+    ASSERT_TRUE(both) << "the test's participant did not find both workers";
+    EXPECT_TRUE(lost) << "the killed worker stayed alive for more than " << kPatience.count() << " s";
+    const std::string expected = announce ? "saw 1" : "saw 0";
+    EXPECT_EQ(saw["sibling-a"], expected);
+    EXPECT_EQ(saw["sibling-b"], expected);
+  }
 }
 
 TEST(DdsAdapterTest, OversizeStringsAndSequencesAreStatuses) {
@@ -641,6 +763,18 @@ TEST(DdsAdapterTest, ConfigBuilderProducesAcceptedXml) {
   CycloneConfigOptions bad;
   bad.max_auto_participant_index = 500;
   EXPECT_EQ(BuildConfigXml(bad).status().code(), StatusCode::kInvalidArgument);
+
+  // A participant that does not announce itself sends its announcements nowhere, and has no
+  // peers of its own to list.
+  CycloneConfigOptions quiet;
+  quiet.announce = false;
+  auto quiet_xml = BuildConfigXml(quiet);
+  ASSERT_TRUE(quiet_xml.ok()) << quiet_xml.status().message();
+  EXPECT_NE(quiet_xml->find(std::string("<Peers><Peer Address=\"") + kNowherePeer + "\"/></Peers>"),
+            std::string::npos)
+      << *quiet_xml;
+  quiet.peers = {"10.0.0.1"};
+  EXPECT_EQ(BuildConfigXml(quiet).status().code(), StatusCode::kInvalidArgument);
 
   ParticipantOptions bogus;
   bogus.domain_id = (BaseDomain() + 2) % 230;
