@@ -1,28 +1,23 @@
 #include "coordinator/tuning_run.hpp"
 
-#include <algorithm>
-#include <cctype>
 #include <chrono>
-#include <limits>
-#include <map>
-#include <memory>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <map>
+#include <memory>
 #include <optional>
 #include <random>
-#include <sstream>
 
-#include <google/protobuf/io/tokenizer.h>
 #include <google/protobuf/text_format.h>
 #include <nlohmann/json.hpp>
 
 #include "checkpoint.pb.h"
 #include "common/files.hpp"
-#include "common/hash.hpp"
 #include "common/logging.hpp"
 #include "coordinator/caching_evaluator.hpp"
 #include "coordinator/results/best_record.hpp"
@@ -313,7 +308,6 @@ Status WriteFinalMetrics(const fs::path& dir, const RunSetup& setup, const Final
   }
   return Status::Ok();
 }
-
 
 // The optimiser a run starts from: a new one of the config's kind, or after a resume the one of
 // DIR's checkpoint, with the checkpoint.

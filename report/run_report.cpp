@@ -1203,7 +1203,9 @@ std::pair<std::string, std::string> CompareLabels(const json& a, const json& b) 
   return {la, lb};
 }
 
-std::string EpisodeReport(Context& ctx, const json& metrics) {
+// The episodes of `dptune simulate -o`: one, or with --compare the config's (as a run's
+// baseline: orange, dashed) and the compared gain set (blue), each with its trajectory loaded.
+std::vector<EpisodeView> SimulatedEpisodes(Context& ctx, const json& metrics) {
   const bool compare = metrics.contains("compare") && metrics.at("compare").is_object();
   std::vector<EpisodeView> episodes(compare ? 2 : 1);
   episodes[0].key = "episode";
@@ -1225,14 +1227,12 @@ std::string EpisodeReport(Context& ctx, const json& metrics) {
     episodes[0].label = ControllerDisplay(TextAt(metrics, "controller"));
   }
   for (EpisodeView& e : episodes) LoadTrajectory(ctx, e, "");
+  return episodes;
+}
 
-  json data;
-  data["kind"] = "episode";
-  data["metrics"] = metrics;
-  data["episodes"] = json::object();
-  for (const EpisodeView& e : episodes) data["episodes"][e.key] = e.metrics;
-
-  HtmlPage page(std::string("dptune report: ") + (compare ? "two episodes" : "one episode"));
+// The title bar of an episode report, and the note on the original controller when one shows it.
+void EpisodeHeader(HtmlPage& page, const Context& ctx, const std::vector<EpisodeView>& episodes) {
+  const bool compare = episodes.size() > 1;
   page.Raw("<header class=\"top\"><div><h1>" +
            std::string(compare ? "Closed-loop episodes compared" : "Closed-loop episode") +
            "</h1><div class=\"subtitle\">" +
@@ -1248,8 +1248,10 @@ std::string EpisodeReport(Context& ctx, const json& metrics) {
       break;
     }
   }
+}
 
-  // The episodes' facts.
+// The episodes' facts side by side: controller, gains, status, integrator, steps.
+void EpisodeFactsTable(HtmlPage& page, const std::vector<EpisodeView>& episodes) {
   page.Raw("<table id=\"episode-facts\"><thead><tr><th></th>");
   for (const EpisodeView& e : episodes) {
     page.Raw("<th><span class=\"swatch\" style=\"background:" + PaletteColour(e.colour) +
@@ -1285,7 +1287,20 @@ std::string EpisodeReport(Context& ctx, const json& metrics) {
            TextAt(m, "rhs_evaluations") + " rhs evaluations";
   });
   page.Raw("</tbody></table>\n");
+}
 
+std::string EpisodeReport(Context& ctx, const json& metrics) {
+  const std::vector<EpisodeView> episodes = SimulatedEpisodes(ctx, metrics);
+  const bool compare = episodes.size() > 1;
+  json data;
+  data["kind"] = "episode";
+  data["metrics"] = metrics;
+  data["episodes"] = json::object();
+  for (const EpisodeView& e : episodes) data["episodes"][e.key] = e.metrics;
+
+  HtmlPage page(std::string("dptune report: ") + (compare ? "two episodes" : "one episode"));
+  EpisodeHeader(page, ctx, episodes);
+  EpisodeFactsTable(page, episodes);
   TimeHistoryCharts(page, ctx, episodes, compare ? "(cf. paper Figs. 4\u20136 and 11)"
                                                  : "(cf. paper Figs. 4\u20136)");
   StepMetricsTable(page, data, episodes, "(cf. paper Tables 1 and 3)");
