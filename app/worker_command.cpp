@@ -26,7 +26,7 @@ EpisodeFunction FakeEpisode(int64_t us) {
     const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(us);
     while (std::chrono::steady_clock::now() < until) {
     }
-    CandidateEvaluation e;
+    EpisodeOutcome e;
     for (double v : gains) e.cost += (v - 1.0) * (v - 1.0);
     e.ise = e.cost;
     return e;

@@ -4,7 +4,7 @@
 add_library(dptune_common STATIC logging.cpp files.cpp process.cpp field_error.cpp)
 target_include_directories(dptune_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dptune_common
-  PUBLIC spdlog::spdlog Threads::Threads
+  PUBLIC spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE dptune_warnings)
 add_library(dptune::common ALIAS dptune_common)
 

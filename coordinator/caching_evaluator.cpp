@@ -5,7 +5,7 @@
 
 namespace dptune {
 
-bool CachingEvaluator::Answers(const CandidateEvaluation& cached, const EvaluationJob& job) {
+bool CachingEvaluator::Answers(const EpisodeOutcome& cached, const EvaluationJob& job) {
   // A pruned entry holds the objective's value where it stopped: a lower bound of the full one.
   return cached.status != sim::EpisodeStatus::kPruned ||
          IntegralValue(cached, job.bound_on) >= job.cost_bound;
@@ -18,7 +18,7 @@ CachingEvaluator::Key CachingEvaluator::KeyOf(const EvaluationJob& job) {
   return key;
 }
 
-void CachingEvaluator::Insert(const EvaluationJob& job, const CandidateEvaluation& evaluation) {
+void CachingEvaluator::Insert(const EvaluationJob& job, const EpisodeOutcome& evaluation) {
   cache_[KeyOf(job)] = evaluation;
 }
 
@@ -29,9 +29,9 @@ void CachingEvaluator::MarkPruned(const EvaluationJob& job) {
   }
 }
 
-Expected<std::vector<CandidateEvaluation>> CachingEvaluator::Evaluate(
+Expected<std::vector<EpisodeOutcome>> CachingEvaluator::Evaluate(
     std::span<const EvaluationJob> jobs) {
-  std::vector<CandidateEvaluation> results(jobs.size());
+  std::vector<EpisodeOutcome> results(jobs.size());
   std::vector<EvaluationJob> to_run;
   std::vector<Key> to_run_keys;
   std::map<Key, size_t> first_in_batch;  // key -> index into to_run

@@ -18,14 +18,14 @@ class CachingEvaluator final : public Evaluator {
  public:
   explicit CachingEvaluator(Evaluator& inner) : inner_(inner) {}
 
-  Expected<std::vector<CandidateEvaluation>> Evaluate(
+  Expected<std::vector<EpisodeOutcome>> Evaluate(
       std::span<const EvaluationJob> jobs) override;
   std::string Describe() const override { return inner_.Describe() + ", cache"; }
 
   int64_t hits() const { return hits_; }
   int64_t misses() const { return misses_; }
   /// Seeds the cache (e.g. on resume, from evaluations.csv).
-  void Insert(const EvaluationJob& job, const CandidateEvaluation& evaluation);
+  void Insert(const EvaluationJob& job, const EpisodeOutcome& evaluation);
   /// Keeps a complete entry of job as pruned at its value (still true: the full value is >= it),
   /// as a resume would refill it from a row that says "pruned". Failures and absent entries stay.
   void MarkPruned(const EvaluationJob& job);
@@ -34,10 +34,10 @@ class CachingEvaluator final : public Evaluator {
   using Key = std::vector<uint64_t>;  // the scenario, then the doubles' bit patterns
   static Key KeyOf(const EvaluationJob& job);
   /// Whether `cached` is a valid answer to `job`.
-  static bool Answers(const CandidateEvaluation& cached, const EvaluationJob& job);
+  static bool Answers(const EpisodeOutcome& cached, const EvaluationJob& job);
 
   Evaluator& inner_;
-  std::map<Key, CandidateEvaluation> cache_;
+  std::map<Key, EpisodeOutcome> cache_;
   int64_t hits_ = 0;
   int64_t misses_ = 0;
 };

@@ -415,8 +415,8 @@ struct DdsEvaluator::Impl {
     return note.empty() ? note : " (" + note + ")";
   }
 
-  Expected<std::vector<CandidateEvaluation>> Evaluate(std::span<const EvaluationJob> batch) {
-    if (batch.empty()) return std::vector<CandidateEvaluation>();
+  Expected<std::vector<EpisodeOutcome>> Evaluate(std::span<const EvaluationJob> batch) {
+    if (batch.empty()) return std::vector<EpisodeOutcome>();
     std::vector<scheduling::JobSpec> jobs;
     jobs.reserve(batch.size());
     for (const EvaluationJob& c : batch) {
@@ -523,7 +523,7 @@ DdsEvaluator::~DdsEvaluator() {
   (void)impl_->entities.spec_writer.Dispose({impl_->options.run_id});
 }
 
-Expected<std::vector<CandidateEvaluation>> DdsEvaluator::Evaluate(
+Expected<std::vector<EpisodeOutcome>> DdsEvaluator::Evaluate(
     std::span<const EvaluationJob> jobs) {
   return impl_->Evaluate(jobs);
 }

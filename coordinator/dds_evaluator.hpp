@@ -75,7 +75,7 @@ class DdsEvaluator final : public Evaluator {
                                                         DdsEvaluatorOptions options);
   ~DdsEvaluator() override;
 
-  Expected<std::vector<CandidateEvaluation>> Evaluate(
+  Expected<std::vector<EpisodeOutcome>> Evaluate(
       std::span<const EvaluationJob> jobs) override;
   std::string Describe() const override;
 

@@ -34,7 +34,7 @@ class Evaluator {
   /// episode is a result (status, +inf cost), not an error; an error Status means the evaluator
   /// cannot go on. A job with a finite cost_bound may come back pruned: its objective's value is
   /// then >= cost_bound (a lower bound of the full episode's).
-  virtual Expected<std::vector<CandidateEvaluation>> Evaluate(
+  virtual Expected<std::vector<EpisodeOutcome>> Evaluate(
       std::span<const EvaluationJob> jobs) = 0;
 
   /// One line for logs and results: "in-process, 2 threads", "dds, 3 workers", ...

@@ -10,9 +10,9 @@ LocalEvaluator::LocalEvaluator(std::vector<sim::EpisodeSpec> scenarios,
   DPTUNE_CHECK(!scenarios_.empty());
 }
 
-Expected<std::vector<CandidateEvaluation>> LocalEvaluator::Evaluate(
+Expected<std::vector<EpisodeOutcome>> LocalEvaluator::Evaluate(
     std::span<const EvaluationJob> jobs) {
-  std::vector<CandidateEvaluation> results(jobs.size());
+  std::vector<EpisodeOutcome> results(jobs.size());
   for (const EvaluationJob& j : jobs) {
     DPTUNE_CHECK(j.values.size() == names_.size());
     DPTUNE_CHECK(j.scenario >= 0 && static_cast<size_t>(j.scenario) < scenarios_.size());

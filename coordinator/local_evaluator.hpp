@@ -22,7 +22,7 @@ class LocalEvaluator final : public Evaluator {
   LocalEvaluator(sim::EpisodeSpec spec, std::vector<std::string> names, int threads)
       : LocalEvaluator(std::vector<sim::EpisodeSpec>{std::move(spec)}, std::move(names), threads) {}
 
-  Expected<std::vector<CandidateEvaluation>> Evaluate(
+  Expected<std::vector<EpisodeOutcome>> Evaluate(
       std::span<const EvaluationJob> jobs) override;
   std::string Describe() const override;
 

@@ -45,7 +45,7 @@ std::string_view ToString(Aggregation aggregation) {
   return "?";
 }
 
-double ObjectiveValue(const CandidateEvaluation& e, Objective objective) {
+double ObjectiveValue(const EpisodeOutcome& e, Objective objective) {
   if (e.status != sim::EpisodeStatus::kOk && e.status != sim::EpisodeStatus::kPruned) {
     return std::numeric_limits<double>::infinity();
   }

@@ -20,7 +20,7 @@ std::string Label(Objective objective);
 
 /// The objective's value of one episode (a lower bound when it was pruned); +infinity when the
 /// episode failed (a failed episode is a very bad candidate whatever the objective).
-double ObjectiveValue(const CandidateEvaluation& evaluation, Objective objective);
+double ObjectiveValue(const EpisodeOutcome& evaluation, Objective objective);
 
 /// The episode integral an objective is.
 sim::CostIntegral IntegralOf(Objective objective);

@@ -18,7 +18,7 @@ Expected<std::vector<ScoredCandidate>> ScoreCandidates(
   std::vector<double> weights(scenarios);
   for (size_t s = 0; s < scenarios; ++s) weights[s] = setup.scenarios[s].weight;
   const Objective objective = setup.objectives.front();
-  std::vector<CandidateEvaluation> all(candidates.size() * scenarios);  // [i * scenarios + s]
+  std::vector<EpisodeOutcome> all(candidates.size() * scenarios);  // [i * scenarios + s]
   if (bounds.empty() || scenarios == 1) {
     // Every (candidate, scenario) in one batch.
     std::vector<EvaluationJob> jobs;
@@ -59,7 +59,7 @@ Expected<std::vector<ScoredCandidate>> ScoreCandidates(
   std::vector<ScoredCandidate> scored(candidates.size());
   for (size_t i = 0; i < candidates.size(); ++i) {
     ScoredCandidate& out = scored[i];
-    const CandidateEvaluation* first = &all[i * scenarios];
+    const EpisodeOutcome* first = &all[i * scenarios];
     out.cached = true;
     out.worker = first[0].worker;
     for (size_t s = 0; s < scenarios; ++s) {
@@ -77,7 +77,7 @@ Expected<std::vector<ScoredCandidate>> ScoreCandidates(
     if (out.status == sim::EpisodeStatus::kOk) {
       for (size_t s = 0; s < scenarios; ++s) out.violation += first[s].violation;
     }
-    const std::span<const CandidateEvaluation> evaluations(first, scenarios);
+    const std::span<const EpisodeOutcome> evaluations(first, scenarios);
     for (size_t k = 0; k < setup.objectives.size(); ++k) {
       out.objectives.push_back(ScoreOverScenarios(setup.objectives[k], setup.aggregation,
                                                   evaluations, weights,
@@ -102,7 +102,7 @@ double ViolationOfCost(double swarm_cost) {
 }
 
 double ScoreOverScenarios(Objective objective, Aggregation aggregation,
-                          std::span<const CandidateEvaluation> evaluations,
+                          std::span<const EpisodeOutcome> evaluations,
                           std::span<const double> weights, std::vector<double>* per_scenario) {
   std::vector<double> values(evaluations.size());
   for (size_t s = 0; s < evaluations.size(); ++s) {
@@ -115,7 +115,7 @@ double ScoreOverScenarios(Objective objective, Aggregation aggregation,
 
 GainSetScore ScoreGainSet(const Scoring& scoring) {
   GainSetScore score;
-  std::vector<CandidateEvaluation> evaluations;
+  std::vector<EpisodeOutcome> evaluations;
   std::vector<double> weights;
   for (const ScenarioSpec& s : scoring.scenarios) {
     CaseScore c;

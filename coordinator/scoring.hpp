@@ -57,7 +57,7 @@ Expected<std::vector<ScoredCandidate>> ScoreCandidates(
 /// their aggregate (ObjectiveValue per scenario, then Aggregate with the scenarios' weights).
 /// per_scenario, if given, receives the values per scenario.
 double ScoreOverScenarios(Objective objective, Aggregation aggregation,
-                          std::span<const CandidateEvaluation> evaluations,
+                          std::span<const EpisodeOutcome> evaluations,
                           std::span<const double> weights,
                           std::vector<double>* per_scenario = nullptr);
 

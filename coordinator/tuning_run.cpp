@@ -116,7 +116,7 @@ void RefillCache(const std::string& path, const RunSetup& setup, CachingEvaluato
     if (!row.ok()) continue;
     if (all_objectives) {
       // One scenario: the row's status is the episode's, its objective columns its values.
-      CandidateEvaluation e;
+      EpisodeOutcome e;
       e.status = row->status;
       for (size_t k = 0; k < setup.objectives.size(); ++k) {
         const double v = row->objectives[k];
@@ -137,7 +137,7 @@ void RefillCache(const std::string& path, const RunSetup& setup, CachingEvaluato
     // go back as pruned entries, as the live cache keeps them (CachingEvaluator::MarkPruned).
     const bool pruned = row->status == sim::EpisodeStatus::kPruned;
     for (size_t s = 0; s < scenarios; ++s) {
-      CandidateEvaluation e;
+      EpisodeOutcome e;
       e.cost = scenarios > 1 ? row->case_costs[s] : row->cost;
       e.status = std::isfinite(e.cost)
                      ? (pruned ? sim::EpisodeStatus::kPruned : sim::EpisodeStatus::kOk)

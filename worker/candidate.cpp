@@ -4,7 +4,7 @@
 
 namespace dptune {
 
-CandidateEvaluation EvaluateCandidate(const sim::EpisodeSpec& base,
+EpisodeOutcome EvaluateCandidate(const sim::EpisodeSpec& base,
                                       std::span<const std::string> names,
                                       std::span<const double> values, const CostBound& bound) {
   sim::EpisodeSpec spec = base;
@@ -18,7 +18,7 @@ CandidateEvaluation EvaluateCandidate(const sim::EpisodeSpec& base,
   options.record_trajectory = true;
   options.sample_interval_s = sim::kConstraintSampleS;
   const sim::EpisodeResult result = sim::RunEpisode(spec, options);
-  CandidateEvaluation e = EvaluationOf(result);
+  EpisodeOutcome e = EvaluationOf(result);
   if (result.ok()) e.violation = sim::TotalViolation(sim::MeasureConstraints(spec, result));
   return e;
 }
@@ -33,8 +33,8 @@ std::vector<sim::ConstraintValue> MeasureCandidateConstraints(const sim::Episode
   return sim::MeasureConstraints(spec, result);
 }
 
-CandidateEvaluation EvaluationOf(const sim::EpisodeResult& r) {
-  CandidateEvaluation e;
+EpisodeOutcome EvaluationOf(const sim::EpisodeResult& r) {
+  EpisodeOutcome e;
   e.cost = r.cost();
   e.status = r.status;
   e.ise = r.ise;

@@ -12,8 +12,9 @@
 
 namespace dptune {
 
-/// The outcome of one candidate's episode (what a worker sends back).
-struct CandidateEvaluation {
+/// The outcome of one episode: one candidate (gain set) in one scenario, what a worker sends back
+/// for one job. (A candidate's score over every scenario is ScoredCandidate, coordinator/scoring.)
+struct EpisodeOutcome {
   double cost = 0.0;  ///< ISE (a lower bound when pruned), +inf when the episode failed
   sim::EpisodeStatus status = sim::EpisodeStatus::kOk;
   double ise = 0.0;
@@ -29,7 +30,7 @@ struct CandidateEvaluation {
 };
 
 /// The value of one of the integrals of an episode's outcome (whatever its status): of a
-/// CandidateEvaluation, or of anything else that carries ise, iae, itae and effort (a Result's
+/// EpisodeOutcome, or of anything else that carries ise, iae, itae and effort (a Result's
 /// entry).
 template <typename Outcome>
 double IntegralValue(const Outcome& outcome, sim::CostIntegral integral) {
@@ -43,7 +44,7 @@ double IntegralValue(const Outcome& outcome, sim::CostIntegral integral) {
 }
 
 /// What a worker sends back of an episode's result.
-CandidateEvaluation EvaluationOf(const sim::EpisodeResult& result);
+EpisodeOutcome EvaluationOf(const sim::EpisodeResult& result);
 
 /// When an episode may stop early: once the running value of `on` reaches `value` (exact pruning,
 /// docs/pruning.md; +inf: run to the end).
@@ -55,7 +56,7 @@ struct CostBound {
 /// Sets names[i] = values[i] on the spec's gains and runs the episode (cost only; with
 /// constraints, on a trajectory sampled every sim::kConstraintSampleS, and their violation).
 /// Precondition: names are gain names and sizes match (validated at the edge).
-CandidateEvaluation EvaluateCandidate(const sim::EpisodeSpec& base,
+EpisodeOutcome EvaluateCandidate(const sim::EpisodeSpec& base,
                                       std::span<const std::string> names,
                                       std::span<const double> values, const CostBound& bound = {});
 

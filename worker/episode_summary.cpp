@@ -25,11 +25,6 @@ std::string Fixed(double v, int digits) {
 
 }  // namespace
 
-nlohmann::json NumberOrNull(double v) {
-  if (!std::isfinite(v)) return nullptr;
-  return v;
-}
-
 EpisodeSummary SimulateWithMetrics(const sim::EpisodeSpec& spec) {
   EpisodeSummary summary;
   summary.spec = spec;

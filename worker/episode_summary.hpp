@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/json_number.hpp"
 #include "common/status.hpp"
 #include "worker/sim/episode.hpp"
 #include "worker/sim/metrics.hpp"
@@ -34,9 +35,6 @@ struct EpisodeSummary {
 /// footprint), "max", "value", "violation", "binds" (violated or within 1 % of max)}].
 nlohmann::json ConstraintsToJson(const std::vector<sim::Constraint>& constraints,
                                  const std::vector<sim::ConstraintValue>& values);
-
-/// v, or null when it is not finite (JSON has no infinity or NaN): how every output writes a cost.
-nlohmann::json NumberOrNull(double v);
 
 /// Runs the episode with a recorded trajectory and computes the step metrics of q1..q3.
 EpisodeSummary SimulateWithMetrics(const sim::EpisodeSpec& spec);

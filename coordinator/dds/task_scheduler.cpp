@@ -420,7 +420,7 @@ std::vector<Drop> TaskScheduler::OnResult(const messages::ResultMessage& r, Time
     const double elapsed = std::max(static_cast<double>(e.elapsed_us), 1.0) * 1e-6;
     mean_job_s_ = mean_job_s_ == 0 ? elapsed : 0.8 * mean_job_s_ + 0.2 * elapsed;
     slowest_job_s_ = std::max(slowest_job_s_, elapsed);
-    CandidateEvaluation& c = j->result;
+    EpisodeOutcome& c = j->result;
     c.cost = e.cost;
     c.status = ToEpisodeStatus(e.status);
     c.ise = e.ise;
@@ -479,8 +479,8 @@ bool TaskScheduler::Stuck() const {
   return true;
 }
 
-std::vector<CandidateEvaluation> TaskScheduler::TakeResults() {
-  std::vector<CandidateEvaluation> out;
+std::vector<EpisodeOutcome> TaskScheduler::TakeResults() {
+  std::vector<EpisodeOutcome> out;
   out.reserve(jobs_.size());
   for (Job& j : jobs_) out.push_back(std::move(j.result));
   return out;

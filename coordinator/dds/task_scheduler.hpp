@@ -143,7 +143,7 @@ class TaskScheduler {
   /// Set once a job has failed max_attempts times; the generation cannot complete.
   const std::optional<Status>& failure() const { return failure_; }
   /// The generation's results, in job order (once GenerationDone()).
-  std::vector<CandidateEvaluation> TakeResults();
+  std::vector<EpisodeOutcome> TakeResults();
 
   /// Jobs waiting to be sent.
   size_t queued() const { return queue_.size(); }
@@ -185,7 +185,7 @@ class TaskScheduler {
     bool queued = false;
     std::optional<Requeue> pending;  // why it is queued again (counted when it is re-issued)
     std::string last_error;
-    CandidateEvaluation result;
+    EpisodeOutcome result;
   };
   struct Task {
     std::string worker;

@@ -5,13 +5,12 @@
 #include <limits>
 
 #include "common/files.hpp"
+#include "common/json_number.hpp"
 
 namespace dptune::results {
 namespace {
 
 using nlohmann::json;
-
-json NumberOrNull(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 // Reads the fields of one best.json object, keeping the first problem found ("<source>:
 // <prefix><field>: <what>") so that each field is one line of the parser.

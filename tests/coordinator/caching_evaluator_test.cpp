@@ -12,13 +12,13 @@ namespace {
 // that reaches it), its ISE the value it stopped at.
 class CountingEvaluator final : public Evaluator {
  public:
-  Expected<std::vector<CandidateEvaluation>> Evaluate(
+  Expected<std::vector<EpisodeOutcome>> Evaluate(
       std::span<const EvaluationJob> jobs) override {
-    std::vector<CandidateEvaluation> out;
+    std::vector<EpisodeOutcome> out;
     for (const EvaluationJob& j : jobs) {
       ++calls;
       bounds.push_back(j.cost_bound);
-      CandidateEvaluation e;
+      EpisodeOutcome e;
       e.cost = 100.0 * j.scenario;
       for (double v : j.values) e.cost += v;
       if (e.cost > j.cost_bound) {
@@ -130,7 +130,7 @@ TEST(CachingEvaluatorTest, CopiesInABatchRunWithTheirHighestBound) {
   auto r = cache.Evaluate(batch);
   ASSERT_TRUE(r.ok());
   ASSERT_EQ(inner.bounds, std::vector<double>{7.0});
-  for (const CandidateEvaluation& e : *r) {
+  for (const EpisodeOutcome& e : *r) {
     EXPECT_EQ(e.status, sim::EpisodeStatus::kPruned);
     EXPECT_EQ(e.cost, 7.0);
   }

@@ -45,7 +45,7 @@ TEST(LocalEvaluatorTest, EachJobIsItsScenariosEpisodeInInputOrderWhateverTheThre
     ASSERT_TRUE(got.ok()) << got.status().message();
     ASSERT_EQ(got->size(), jobs.size());
     for (size_t i = 0; i < jobs.size(); ++i) {
-      const CandidateEvaluation want =
+      const EpisodeOutcome want =
           EvaluateCandidate(scenarios[jobs[i].scenario], names, jobs[i].values);
       // Bit for bit: the same episode, whichever thread ran it.
       EXPECT_EQ((*got)[i].cost, want.cost) << "job " << i << ", " << threads << " threads";
@@ -66,7 +66,7 @@ TEST(LocalEvaluatorTest, AJobsCostBoundPrunesItsEpisode) {
   const sim::EpisodeSpec spec = Scenario("[-10, -10, 4]");
   const std::vector<std::string> names = {"kq1", "kq2"};
   LocalEvaluator evaluator(spec, names, 2);
-  const CandidateEvaluation full = EvaluateCandidate(spec, names, std::vector<double>{2.0, 2.0});
+  const EpisodeOutcome full = EvaluateCandidate(spec, names, std::vector<double>{2.0, 2.0});
   ASSERT_TRUE(std::isfinite(full.cost));
   std::vector<EvaluationJob> jobs = {{{2.0, 2.0}, 0, full.cost / 4},
                                      {{2.0, 2.0}, 0, 2 * full.cost}};

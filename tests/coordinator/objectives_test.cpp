@@ -13,8 +13,8 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-CandidateEvaluation Episode(sim::EpisodeStatus status) {
-  CandidateEvaluation e;
+EpisodeOutcome Episode(sim::EpisodeStatus status) {
+  EpisodeOutcome e;
   e.status = status;
   e.ise = 1.0;
   e.iae = 2.0;

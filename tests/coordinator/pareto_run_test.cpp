@@ -75,7 +75,7 @@ TEST(ParetoRunTest, FrontIsNonDominatedAndMadeOfRealEpisodes) {
     for (size_t j = 0; j < objectives.size(); ++j) {
       EXPECT_FALSE(pso::Dominates(objectives[i], objectives[j])) << i << " dominates " << j;
     }
-    const CandidateEvaluation e = EvaluateCandidate(setup.episode, setup.names, gains[i]);
+    const EpisodeOutcome e = EvaluateCandidate(setup.episode, setup.names, gains[i]);
     EXPECT_EQ(e.ise, objectives[i][0]);
     EXPECT_EQ(e.effort, objectives[i][1]);
   }

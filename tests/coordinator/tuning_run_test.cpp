@@ -194,7 +194,7 @@ TEST(TuningRunTest, StopAndResumeFromCheckpointEqualsOneRun) {
 class GivesUpAt final : public Evaluator {
  public:
   GivesUpAt(Evaluator& inner, int fail_at) : inner_(inner), fail_at_(fail_at) {}
-  Expected<std::vector<CandidateEvaluation>> Evaluate(std::span<const EvaluationJob> jobs) override {
+  Expected<std::vector<EpisodeOutcome>> Evaluate(std::span<const EvaluationJob> jobs) override {
     if (++calls_ == fail_at_) return Unavailable("interrupted while no worker was available");
     return inner_.Evaluate(jobs);
   }

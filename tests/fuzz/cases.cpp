@@ -197,7 +197,7 @@ void ResultCase(const uint8_t* data, size_t size) {
   CheckInvariants(scheduler.stats());
   // Whatever was accepted is what a well-behaved worker would have answered: finite or +inf.
   if (scheduler.GenerationDone()) {
-    for (const CandidateEvaluation& c : scheduler.TakeResults()) Check(!std::isnan(c.cost));
+    for (const EpisodeOutcome& c : scheduler.TakeResults()) Check(!std::isnan(c.cost));
   }
   release();
 }

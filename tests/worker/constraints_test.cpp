@@ -99,8 +99,8 @@ TEST(ConstraintsTest, MeasuringChangesNoCostAndOnlyACompleteEpisodeHasAViolation
       Spec(std::string(kLimited) + "constraint { kind: THRUSTER_USAGE axis: X max: 1 }\n");
   const std::vector<std::string> names = {"kq1", "kq2"};
   const std::vector<double> values = {3.0, 4.0};
-  const CandidateEvaluation a = EvaluateCandidate(plain, names, values);
-  const CandidateEvaluation b = EvaluateCandidate(constrained, names, values);
+  const EpisodeOutcome a = EvaluateCandidate(plain, names, values);
+  const EpisodeOutcome b = EvaluateCandidate(constrained, names, values);
   EXPECT_EQ(a.ise, b.ise);
   EXPECT_EQ(a.effort, b.effort);
   EXPECT_EQ(a.rhs_evaluations, b.rhs_evaluations);
@@ -112,7 +112,7 @@ TEST(ConstraintsTest, MeasuringChangesNoCostAndOnlyACompleteEpisodeHasAViolation
   EXPECT_EQ(b.violation, sim::TotalViolation(MeasureCandidateConstraints(with_gains)));
   // Pruned: the episode stopped early, its measures would be of a part; it is not feasible or
   // infeasible, it cannot win (violation 0, status pruned).
-  const CandidateEvaluation pruned =
+  const EpisodeOutcome pruned =
       EvaluateCandidate(constrained, names, values, {0.5 * b.ise, sim::CostIntegral::kSquaredError});
   EXPECT_EQ(pruned.status, sim::EpisodeStatus::kPruned);
   EXPECT_EQ(pruned.violation, 0.0);

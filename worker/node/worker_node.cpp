@@ -637,7 +637,7 @@ struct WorkerNode::Impl {
       const auto start = Clock::now();
       const sim::EpisodeSpec& episode = b.spec->episodes[job.scenario];
       const CostBound bound{job.cost_bound, b.spec->bound_on};
-      const CandidateEvaluation c = options.episode
+      const EpisodeOutcome c = options.episode
                                         ? options.episode(episode, b.spec->names, gains, bound)
                                         : EvaluateCandidate(episode, b.spec->names, gains, bound);
       e.status = ToJobStatus(c.status);

@@ -26,7 +26,7 @@ namespace dptune {
 
 /// What runs one job: the real episode (EvaluateCandidate) unless a benchmark injects another
 /// (`dptune worker --fake-episode-us N`). Called on the pool's threads; must be thread-safe.
-using EpisodeFunction = std::function<CandidateEvaluation(
+using EpisodeFunction = std::function<EpisodeOutcome(
     const sim::EpisodeSpec& spec, std::span<const std::string> names, std::span<const double> gains,
     const CostBound& bound)>;
 

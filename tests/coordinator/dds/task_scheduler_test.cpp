@@ -128,9 +128,9 @@ struct Harness {
   }
 };
 
-std::vector<double> Costs(const std::vector<CandidateEvaluation>& results) {
+std::vector<double> Costs(const std::vector<EpisodeOutcome>& results) {
   std::vector<double> c;
-  for (const CandidateEvaluation& r : results) c.push_back(r.cost);
+  for (const EpisodeOutcome& r : results) c.push_back(r.cost);
   return c;
 }
 
