@@ -107,59 +107,48 @@ std::string ControllerDisplay(const std::string& kind) {
   return kind.empty() ? "unknown" : kind;
 }
 
-/// Reads an optional JSON file: nullopt with `why` set when it is missing or unreadable.
-std::optional<json> ReadJson(const fs::path& path, std::string& why) {
+/// A JSON file of the results directory, or why not (kNotFound: the file is missing).
+Expected<json> LoadJson(const fs::path& path) {
   if (!fs::exists(path)) {
-    why = path.filename().string() + " is missing";
-    return std::nullopt;
+    return Status(StatusCode::kNotFound, path.filename().string() + " is missing");
   }
   auto text = ReadFile(path.string());
-  if (!text.ok()) {
-    why = text.status().message();
-    return std::nullopt;
-  }
+  if (!text.ok()) return IoError(text.status().message());  // there, but unreadable
   json j = json::parse(*text, nullptr, false);
-  if (j.is_discarded()) {
-    why = path.filename().string() + " is not valid JSON";
-    return std::nullopt;
-  }
+  if (j.is_discarded()) return InvalidArgument(path.filename().string() + " is not valid JSON");
   return j;
 }
 
-std::optional<Trajectory> ReadTrajectory(const fs::path& path, std::string& why) {
+/// A trajectory file (t, q1..q3, tau1..tau3; tau_cmd and b when written), or why not
+/// (kNotFound: the file is missing).
+Expected<Trajectory> LoadTrajectoryFile(const fs::path& path) {
   if (!fs::exists(path)) {
-    why = path.filename().string() + " is missing";
-    return std::nullopt;
+    return Status(StatusCode::kNotFound, path.filename().string() + " is missing");
   }
   auto table = CsvTable::Read(path.string());
-  if (!table.ok()) {
-    why = table.status().message();
-    return std::nullopt;
-  }
+  if (!table.ok()) return table.status();
   Trajectory tr;
+  Status missing;
   auto column = [&](const std::string& name, std::vector<double>& out) {
     auto c = table->Numbers(name);
     if (!c.ok()) {
-      why = c.status().message();
+      missing = c.status();
       return false;
     }
     out = std::move(*c);
     return true;
   };
-  if (!column("t", tr.t)) return std::nullopt;
+  if (!column("t", tr.t)) return missing;
   for (size_t i = 0; i < 3; ++i) {
-    if (!column("q" + std::to_string(i + 1), tr.q[i])) return std::nullopt;
-    if (!column("tau" + std::to_string(i + 1), tr.tau[i])) return std::nullopt;
+    if (!column("q" + std::to_string(i + 1), tr.q[i])) return missing;
+    if (!column("tau" + std::to_string(i + 1), tr.tau[i])) return missing;
   }
   // Optional columns: the commanded force (thruster limits) and b(t).
   for (size_t i = 0; i < 3; ++i) {
     if (auto c = table->Numbers("tau_cmd" + std::to_string(i + 1)); c.ok()) tr.tau_cmd[i] = *c;
     if (auto c = table->Numbers("b" + std::to_string(i + 1)); c.ok()) tr.b[i] = *c;
   }
-  if (tr.t.empty()) {
-    why = path.filename().string() + " has no rows";
-    return std::nullopt;
-  }
+  if (tr.t.empty()) return InvalidArgument(path.filename().string() + " has no rows");
   return tr;
 }
 
@@ -186,9 +175,9 @@ void LoadConfig(Context& ctx) {
 }
 
 void LoadTrajectory(Context& ctx, EpisodeView& e, const std::string& state) {
-  std::string why;
-  e.trajectory = ReadTrajectory(ctx.dir / e.trajectory_file, why);
-  if (e.trajectory) {
+  auto loaded = LoadTrajectoryFile(ctx.dir / e.trajectory_file);
+  if (loaded.ok()) {
+    e.trajectory = std::move(*loaded);
     // Into the units the charts show: the heading in degrees, an SI run's forces in kN.
     // (Series say the factor as y_factor.)
     for (double& v : e.trajectory->q[2]) v *= kAxisScale[2];
@@ -198,8 +187,8 @@ void LoadTrajectory(Context& ctx, EpisodeView& e, const std::string& state) {
         for (double& v : *column) v *= force;
       }
     }
-  }
-  if (!e.trajectory) {
+  } else {
+    std::string why = loaded.status().message();
     if (state == "interrupted") why += " (the run was interrupted: resume it to finish)";
     if (state == "running") why += " (the run was interrupted or has not finished)";
     e.trajectory_missing = why;
@@ -797,11 +786,11 @@ struct RunFiles {
 
 RunFiles LoadRunFiles(Context& ctx, const json& best) {
   RunFiles run{best, std::nullopt, "", TextAt(best, "state"), 1, BaselineAndBest("")};
-  std::string why;
-  run.metrics = ReadJson(ctx.dir / "metrics.json", why);
-  if (!run.metrics) {
-    run.metrics_problem = why;
-    ctx.missing.push_back(why);
+  if (auto metrics = LoadJson(ctx.dir / "metrics.json"); metrics.ok()) {
+    run.metrics = std::move(*metrics);
+  } else {
+    run.metrics_problem = metrics.status().message();
+    ctx.missing.push_back(run.metrics_problem);
   }
   const json* metrics = run.metrics ? &*run.metrics : nullptr;
   if (metrics != nullptr && metrics->contains("cases") && (*metrics)["cases"].is_array()) {
@@ -1330,15 +1319,16 @@ Expected<std::string> BuildReportHtml(const std::string& dir) {
     return Status(StatusCode::kNotFound, dir + ": no such directory");
   }
   LoadConfig(ctx);
-  std::string why;
   if (fs::exists(ctx.dir / "best.json")) {
-    const std::optional<json> best = ReadJson(ctx.dir / "best.json", why);
-    if (!best) return InvalidArgument(dir + ": " + why);
+    const auto best = LoadJson(ctx.dir / "best.json");
+    if (!best.ok()) return InvalidArgument(dir + ": " + best.status().message());
     return RunReport(ctx, *best, "");
   }
-  const std::optional<json> metrics = ReadJson(ctx.dir / "metrics.json", why);
-  if (!metrics) {
-    if (fs::exists(ctx.dir / "metrics.json")) return InvalidArgument(dir + ": " + why);
+  const auto metrics = LoadJson(ctx.dir / "metrics.json");
+  if (!metrics.ok()) {
+    if (metrics.status().code() != StatusCode::kNotFound) {
+      return InvalidArgument(dir + ": " + metrics.status().message());
+    }
     return Status(StatusCode::kNotFound,
                   dir + ": neither best.json nor metrics.json: not a dptune results directory");
   }
