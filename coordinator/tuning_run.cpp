@@ -473,6 +473,7 @@ Status ResumeResults(results::ResultsDir& dir, const RunSetup& setup, const Star
 // with the trajectories. The result's counters and stop reason are the caller's.
 Status Conclude(results::ResultsDir& dir, const RunSetup& setup, const RunOptimizer& optimizer,
                 bool final_metrics, TuningResult& result) {
+  // The iterations' files first: a failed write is reported before the final scores take time.
   if (Status s = dir.Flush(); !s.ok()) return s;
   const OptimizerBest best = optimizer.Best();
   result.best_cost = best.cost;
@@ -667,7 +668,6 @@ Expected<TuningResult> RunTuning(const RunSetup& setup, Evaluator& inner,
     }
   }
 
-  if (Status s = dir->Flush(); !s.ok()) return s;
   result.evaluations = evaluations;
   result.cache_hits = cache_hits();
   result.episodes = result.evaluations * static_cast<int64_t>(setup.scenarios.size());

@@ -181,12 +181,21 @@ Expected<std::string> BuildConfigXml(const CycloneConfigOptions& o) {
   return x;
 }
 
+namespace {
+
+// The document of options the builders below know to be valid (empty only if they were not).
+std::string XmlOf(const CycloneConfigOptions& o) {
+  auto xml = BuildConfigXml(o);
+  return xml.ok() ? std::move(xml).value() : std::string();
+}
+
+}  // namespace
+
 std::string LoopbackConfigXml(const std::string& tag, bool zero_writer_linger) {
   CycloneConfigOptions o;
   o.tag = tag;
   if (zero_writer_linger) o.writer_linger = std::chrono::milliseconds(0);
-  auto xml = BuildConfigXml(o);
-  return xml.ok() ? std::move(xml).value() : std::string();
+  return XmlOf(o);
 }
 
 std::string LocalCoordinatorConfigXml(const std::string& tag) {
@@ -194,16 +203,14 @@ std::string LocalCoordinatorConfigXml(const std::string& tag) {
   o.tag = tag;
   o.writer_linger = std::chrono::milliseconds(0);
   o.spdp_interval = std::chrono::seconds(1);
-  auto xml = BuildConfigXml(o);
-  return xml.ok() ? std::move(xml).value() : std::string();
+  return XmlOf(o);
 }
 
 std::string LocalWorkerConfigXml(const std::string& tag) {
   CycloneConfigOptions o;
   o.tag = tag;
   o.announce = false;
-  auto xml = BuildConfigXml(o);
-  return xml.ok() ? std::move(xml).value() : std::string();
+  return XmlOf(o);
 }
 
 std::string HostQueryConfigXml() {
