@@ -22,7 +22,7 @@
 #include "app/run_common.hpp"
 #include "common/dds/config.hpp"
 #include "common/logging.hpp"
-#include "coordinator/run_setup.hpp"
+#include "config/run_setup.hpp"
 #include "coordinator/tuning_run.hpp"
 
 namespace dptune::app {

@@ -6,12 +6,10 @@
 #include <string>
 #include <vector>
 
-#include <google/protobuf/text_format.h>
-
 #include "app/commands.hpp"
 #include "common/files.hpp"
 #include "common/logging.hpp"
-#include "config/config.hpp"
+#include "config/run_setup.hpp"
 #include "coordinator/results/best_record.hpp"
 #include "coordinator/scoring.hpp"
 #include "report/run_report.hpp"
@@ -103,11 +101,8 @@ int RunSimulate(const SimulateOptions& o) {
       !o.config_path.empty() || o.best_dir.empty()
           ? o.config_path
           : (std::filesystem::path(o.best_dir) / "config.textproto").string();
-  const std::string source = config_path.empty() ? "configs/paper.textproto" : config_path;
-  auto config = config_path.empty() ? Expected<pb::RunConfig>(PaperConfig())
-                                    : LoadConfigFile(config_path);
-  if (!config.ok()) return Fail(config.status());
-  auto scoring = ToScoring(*config, source);
+  std::string source;
+  auto scoring = LoadScoring(config_path, &source);
   if (!scoring.ok()) return Fail(scoring.status());
   if (Status s = SelectCase(o.case_name, source, *scoring); !s.ok()) return Fail(s);
   std::string best_gains;
@@ -205,9 +200,7 @@ int RunSimulate(const SimulateOptions& o) {
     }
     // The config the episode started from (before --controller, --gains and --compare), for the
     // report's set-point and configuration section.
-    std::string config_text;
-    google::protobuf::TextFormat::PrintToString(*config, &config_text);
-    if (Status s = WriteFileAtomically((dir / "config.textproto").string(), config_text);
+    if (Status s = WriteFileAtomically((dir / "config.textproto").string(), scoring->config_text);
         !s.ok()) {
       return Fail(s);
     }

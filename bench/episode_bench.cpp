@@ -5,7 +5,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "config/config.hpp"
+#include "config/run_setup.hpp"
 #include "worker/sim/episode.hpp"
 
 namespace {
@@ -56,11 +56,9 @@ BENCHMARK(BM_PaperEpisodeWithTrajectory)->Unit(benchmark::kMillisecond);
 // disturbance tables), the others look it up in the table ToEpisodeSpec builds.
 dptune::sim::EpisodeSpec SeaStatesCase(const std::string& name, bool direct) {
   const std::string path = std::string(DPTUNE_SOURCE_DIR) + "/configs/sea-states.textproto";
-  auto config = dptune::LoadConfigFile(path);
-  if (!config.ok()) std::abort();
-  auto scenarios = dptune::ToScenarios(*config, path);
-  if (!scenarios.ok()) std::abort();
-  for (auto& s : *scenarios) {
+  auto scoring = dptune::LoadScoring(path);
+  if (!scoring.ok()) std::abort();
+  for (auto& s : scoring->scenarios) {
     if (s.name != name) continue;
     if (direct) {
       for (auto& phase : s.episode.disturbance.phases) phase.sampled = nullptr;

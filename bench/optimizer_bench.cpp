@@ -38,7 +38,7 @@
 #include "coordinator/local_evaluator.hpp"
 #include "coordinator/pso/islands.hpp"
 #include "coordinator/pso/swarm.hpp"
-#include "coordinator/run_setup.hpp"
+#include "config/run_setup.hpp"
 #include "coordinator/scoring.hpp"
 
 namespace {

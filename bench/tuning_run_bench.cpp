@@ -12,13 +12,12 @@ namespace {
 void BM_PaperTuningRunInProcess(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));
   const bool cache = state.range(1) != 0;
-  dptune::pb::RunConfig config = dptune::PaperConfig();
-  config.mutable_optimizer()->set_cache(cache);
-  auto setup = dptune::MakeRunSetup(config, "paper", 1);
+  auto setup = dptune::LoadRunSetup("", 1);  // the paper's config, seed 1
   if (!setup.ok()) {
     state.SkipWithError(setup.status().message().c_str());
     return;
   }
+  setup->cache = cache;
   const auto dir = std::filesystem::temp_directory_path() / "dptune-bench-run";
   dptune::TuningResult last;
   for (auto _ : state) {

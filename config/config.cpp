@@ -18,6 +18,7 @@
 #include "common/field_error.hpp"
 #include "common/hash.hpp"
 #include "common/logging.hpp"
+#include "config/config_proto.hpp"
 #include "worker/sim/gains.hpp"
 #include "worker/sim/sea_state.hpp"
 
@@ -571,6 +572,20 @@ Expected<pb::RunConfig> ParseConfigText(std::string_view text, const std::string
   }
   DPTUNE_RETURN_IF_ERROR(CheckConfigValues(config, source));
   return config;
+}
+
+Expected<ConfigSummary> SummariseConfig(std::string_view text, const std::string& source) {
+  auto config = ParseConfigText(text, source);
+  if (!config.ok()) return config.status();
+  ConfigSummary summary;
+  if (auto episode = ToEpisodeSpec(*config, source); episode.ok()) {
+    summary.episode = std::move(*episode);
+  }
+  for (const pb::Parameter& p : config->search()) {
+    summary.search.push_back({p.name(), p.lower(), p.upper()});
+  }
+  summary.max_iterations = config->optimizer().max_iterations();
+  return summary;
 }
 
 Expected<pb::RunConfig> LoadConfigFile(const std::string& path) {

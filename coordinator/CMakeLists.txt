@@ -4,7 +4,7 @@ add_subdirectory(results)
 # The tuning run: evaluators (in-process, cache), the run loop, checkpoints, results, the live
 # progress line.
 add_library(dptune_coordinator STATIC
-  run_setup.cpp objectives.cpp scoring.cpp local_evaluator.cpp caching_evaluator.cpp
+  objectives.cpp scoring.cpp local_evaluator.cpp caching_evaluator.cpp
   run_optimizer.cpp tuning_run.cpp gain_sets.cpp progress.cpp)
 target_include_directories(dptune_coordinator PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dptune_coordinator

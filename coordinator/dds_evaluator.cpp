@@ -482,7 +482,7 @@ Expected<std::unique_ptr<DdsEvaluator>> DdsEvaluator::Create(const dds::Particip
   spec.run_id = options.run_id;
   spec.protocol = messages::kProtocol;
   spec.spec_hash = setup.config_hash;
-  spec.config = setup.config.SerializeAsString();
+  spec.config = setup.config_bytes;
   spec.created_unix_ms = UnixMs();
   if (spec.config.size() > messages::kMaxConfig) {
     return InvalidArgument(setup.source + ": the serialised config has " +

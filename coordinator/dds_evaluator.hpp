@@ -27,7 +27,7 @@
 #include "common/status.hpp"
 #include "coordinator/dds/task_scheduler.hpp"
 #include "coordinator/evaluator.hpp"
-#include "coordinator/run_setup.hpp"
+#include "config/run_setup.hpp"
 
 namespace dptune {
 

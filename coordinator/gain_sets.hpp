@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/status.hpp"
-#include "coordinator/run_setup.hpp"
+#include "config/run_setup.hpp"
 #include "coordinator/scoring.hpp"
 
 namespace dptune {

@@ -1,7 +1,5 @@
 #include "coordinator/objectives.hpp"
 
-#include <cctype>
-
 #include <algorithm>
 #include <bit>
 #include <cstdint>
@@ -12,38 +10,6 @@
 #include "common/check.hpp"
 
 namespace dptune {
-
-std::string Label(Objective objective) {
-  std::string name(ToString(objective));
-  for (char& c : name) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  return name;
-}
-
-std::string_view ToString(Objective objective) {
-  switch (objective) {
-    case Objective::kIse:
-      return "ise";
-    case Objective::kIae:
-      return "iae";
-    case Objective::kItae:
-      return "itae";
-    case Objective::kEffort:
-      return "effort";
-  }
-  return "?";
-}
-
-std::string_view ToString(Aggregation aggregation) {
-  switch (aggregation) {
-    case Aggregation::kMean:
-      return "mean";
-    case Aggregation::kMax:
-      return "max";
-    case Aggregation::kWeightedSum:
-      return "weighted_sum";
-  }
-  return "?";
-}
 
 double ObjectiveValue(const EpisodeOutcome& e, Objective objective) {
   if (e.status != sim::EpisodeStatus::kOk && e.status != sim::EpisodeStatus::kPruned) {
@@ -60,16 +26,6 @@ double ObjectiveValue(const EpisodeOutcome& e, Objective objective) {
       return e.effort;
   }
   return std::numeric_limits<double>::infinity();
-}
-
-sim::CostIntegral IntegralOf(Objective objective) {
-  switch (objective) {
-    case Objective::kIse: return sim::CostIntegral::kSquaredError;
-    case Objective::kIae: return sim::CostIntegral::kAbsoluteError;
-    case Objective::kItae: return sim::CostIntegral::kTimeAbsoluteError;
-    case Objective::kEffort: return sim::CostIntegral::kControlEffort;
-  }
-  return sim::CostIntegral::kSquaredError;
 }
 
 double ScenarioBound(Aggregation aggregation, std::span<const double> before,

@@ -1,29 +1,17 @@
 #pragma once
-/// What a candidate is scored by, and how several scenarios' scores become one.
+/// A candidate's score from its episodes: one objective's value, the aggregate over scenarios, and
+/// the bound that prunes a scenario (the objectives themselves: config/objective.hpp).
 
 #include <span>
-#include <string>
-#include <string_view>
 
+#include "config/objective.hpp"
 #include "worker/candidate.hpp"
 
 namespace dptune {
 
-enum class Objective { kIse, kIae, kItae, kEffort };
-enum class Aggregation { kMean, kMax, kWeightedSum };
-
-/// "ise", "iae", "itae", "effort".
-std::string_view ToString(Objective objective);
-std::string_view ToString(Aggregation aggregation);
-/// "ISE", "EFFORT": an objective as outputs name it (best.json "objective", the progress line).
-std::string Label(Objective objective);
-
 /// The objective's value of one episode (a lower bound when it was pruned); +infinity when the
 /// episode failed (a failed episode is a very bad candidate whatever the objective).
 double ObjectiveValue(const EpisodeOutcome& evaluation, Objective objective);
-
-/// The episode integral an objective is.
-sim::CostIntegral IntegralOf(Objective objective);
 
 /// The bound on scenario k's objective value (k = before.size()) that makes the aggregate reach
 /// `bound` whatever the later scenarios give (they are >= 0), given the values of the scenarios

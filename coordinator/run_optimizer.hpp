@@ -20,7 +20,7 @@
 #include "coordinator/results/best_record.hpp"
 #include "coordinator/results/history_csv.hpp"
 #include "coordinator/results/results_dir.hpp"
-#include "coordinator/run_setup.hpp"
+#include "config/run_setup.hpp"
 #include "coordinator/scoring.hpp"
 
 namespace dptune {

@@ -11,7 +11,7 @@
 #include "common/dds/messages/run_status.hpp"
 #include "common/dds/participant.hpp"
 #include "common/status.hpp"
-#include "coordinator/run_setup.hpp"
+#include "config/run_setup.hpp"
 #include "coordinator/tuning_run.hpp"
 
 namespace dptune {

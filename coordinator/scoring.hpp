@@ -3,17 +3,17 @@
 /// per (candidate, scenario), so over DDS many workers serve one swarm), and each objective is
 /// aggregated over the scenarios (mean, max or weighted sum).
 
+#include <span>
 #include <string>
 #include <vector>
 
-#include "common/field_error.hpp"  // ExactNumber, AppendExactNumber
-#include "coordinator/evaluator.hpp"
-#include "coordinator/results/evaluations_csv.hpp"
-#include <span>
-
 #include <nlohmann/json.hpp>
 
-#include "coordinator/run_setup.hpp"
+#include "common/field_error.hpp"  // ExactNumber, AppendExactNumber
+#include "config/run_setup.hpp"
+#include "coordinator/evaluator.hpp"
+#include "coordinator/objectives.hpp"
+#include "coordinator/results/evaluations_csv.hpp"
 #include "worker/episode_summary.hpp"
 
 namespace dptune {

@@ -13,7 +13,6 @@
 #include <optional>
 #include <random>
 
-#include <google/protobuf/text_format.h>
 #include <nlohmann/json.hpp>
 
 #include "checkpoint.pb.h"
@@ -195,7 +194,7 @@ struct FinalScores {
 };
 
 FinalScores ScoreBaselineAndBest(const RunSetup& setup, const TuningResult& r) {
-  Scoring scoring{setup.scenarios, setup.objectives, setup.aggregation};
+  Scoring scoring{setup.scenarios, setup.objectives, setup.aggregation, setup.config_text};
   FinalScores scores;
   scores.baseline = ScoreGainSet(scoring);
   for (ScenarioSpec& s : scoring.scenarios) {
@@ -271,7 +270,7 @@ sim::Trajectory Thin(const sim::Trajectory& in) { return EverySample(in, 10); }
 // trajectories of the first case in trajectory_{baseline,best}.csv, of case k >= 1 in
 // trajectory_{baseline,best}_case<k>.csv.
 Status WriteFinalMetrics(const fs::path& dir, const RunSetup& setup, const FinalScores& scores) {
-  const Scoring scoring{setup.scenarios, setup.objectives, setup.aggregation};
+  const Scoring scoring{setup.scenarios, setup.objectives, setup.aggregation, setup.config_text};
   nlohmann::json metrics;
   metrics["baseline"] = SummaryToJson(scores.baseline.cases.front().summary);
   metrics["best"] = SummaryToJson(scores.best.cases.front().summary);
@@ -396,13 +395,6 @@ Expected<StartingRun> StartRun(const std::string& dir, const RunSetup& setup, bo
   return fresh;
 }
 
-// The run's config as loaded (seed applied): DIR/config.textproto, what --resume DIR reads.
-std::string ConfigText(const RunSetup& setup) {
-  std::string text;
-  google::protobuf::TextFormat::PrintToString(setup.config, &text);
-  return text;
-}
-
 // The counters a run continues from: zero for a fresh run, the checkpoint's after a resume.
 struct RunCounters {
   int64_t evaluations = 0;
@@ -456,7 +448,7 @@ Status ResumeResults(results::ResultsDir& dir, const RunSetup& setup, const Star
                    c.from, c.to, c.iteration);
       result.stop_criteria_changes.push_back(std::move(c));
     }
-    if (Status s = dir.WriteConfig(ConfigText(setup)); !s.ok()) return s;
+    if (Status s = dir.WriteConfig(setup.config_text); !s.ok()) return s;
     pb::Checkpoint renewed = checkpoint;
     renewed.set_config_hash(setup.config_hash);
     SetStopCriteriaChanges(result.stop_criteria_changes, &renewed);
@@ -586,7 +578,7 @@ Expected<TuningResult> RunTuning(const RunSetup& setup, Evaluator& inner,
     if (Status s = ResumeResults(*dir, setup, *started, history.Header(), cached, result); !s.ok()) {
       return s;
     }
-  } else if (Status s = dir->StartFresh(ConfigText(setup), history.Header(),
+  } else if (Status s = dir->StartFresh(setup.config_text, history.Header(),
                                         evaluations_layout.Header());
              !s.ok()) {
     return s;

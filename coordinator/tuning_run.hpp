@@ -28,7 +28,7 @@
 #include "checkpoint.pb.h"
 #include "coordinator/evaluator.hpp"
 #include "coordinator/pso/swarm.hpp"
-#include "coordinator/run_setup.hpp"
+#include "config/run_setup.hpp"
 
 namespace dptune {
 

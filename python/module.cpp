@@ -23,6 +23,7 @@
 #include "common/logging.hpp"
 #include "common/run_id.hpp"
 #include "config/config.hpp"
+#include "config/config_proto.hpp"
 #include "coordinator/gain_sets.hpp"
 #include "coordinator/local_evaluator.hpp"
 #include "coordinator/scoring.hpp"

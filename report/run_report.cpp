@@ -55,7 +55,7 @@ struct EpisodeView {
 struct Context {
   fs::path dir;
   std::optional<sim::EpisodeSpec> spec;  ///< from config.textproto
-  std::optional<pb::RunConfig> config;
+  std::optional<ConfigSummary> config;
   std::string config_text;
   std::string config_problem;  ///< why there is no config
   json charts = json::object();
@@ -164,13 +164,12 @@ void LoadConfig(Context& ctx) {
     return;
   }
   ctx.config_text = *text;
-  auto config = ParseConfigText(*text, path.string());
+  auto config = SummariseConfig(*text, path.string());
   if (!config.ok()) {
     ctx.config_problem = config.status().message();
     return;
   }
-  auto spec = ToEpisodeSpec(*config, path.string());
-  if (spec.ok()) ctx.spec = *spec;
+  ctx.spec = config->episode;
   ctx.config = std::move(*config);
 }
 
@@ -849,7 +848,7 @@ void SummaryCards(HtmlPage& page, const Context& ctx, const RunFiles& run) {
                   Sig(*baseline_cost);
   }
   int max_iterations = 0;
-  if (ctx.config) max_iterations = ctx.config->optimizer().max_iterations();
+  if (ctx.config) max_iterations = ctx.config->max_iterations;
   const std::string iterations = TextAt(best, "iterations", "?");
   const std::string stop = TextAt(best, "stop_detail", TextAt(best, "stop_reason", "?"));
   page.Raw("<div class=\"cards\">\n");
@@ -1072,8 +1071,8 @@ void GainsTable(HtmlPage& page, const Context& ctx, const RunFiles& run) {
   for (const std::string& name : names) {
     std::string range = "\u2014";
     if (ctx.config) {
-      for (const auto& s : ctx.config->search()) {
-        if (s.name() == name) range = "[" + Sig(s.lower()) + ", " + Sig(s.upper()) + "]";
+      for (const SearchParameter& s : ctx.config->search) {
+        if (s.name == name) range = "[" + Sig(s.lower) + ", " + Sig(s.upper) + "]";
       }
     }
     const auto base = NumberAt(run.episodes[0].metrics, json::json_pointer("/gains/" + name));

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "config/config.hpp"
+#include "config/config_proto.hpp"
 
 namespace dptune {
 namespace {

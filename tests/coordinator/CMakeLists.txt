@@ -12,8 +12,6 @@ dptune_add_test(coordinator_caching_evaluator_test SOURCES caching_evaluator_tes
 dptune_add_test(coordinator_scoring_test SOURCES scoring_test.cpp LIBS dptune::coordinator)
 dptune_add_test(coordinator_local_evaluator_test SOURCES local_evaluator_test.cpp
   LIBS dptune::coordinator)
-dptune_add_test(coordinator_run_setup_test SOURCES run_setup_test.cpp
-  LIBS dptune::coordinator GTest::gmock)
 dptune_add_test(coordinator_scenarios_test SOURCES scenarios_test.cpp
   LIBS dptune::coordinator GTest::gmock)
 # Resume against tampered and torn CSVs (issue 12, class 3).

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/files.hpp"
+#include "config/config_proto.hpp"
 #include "coordinator/results/checkpoint_file.hpp"
 #include "coordinator/local_evaluator.hpp"
 #include "coordinator/pso/pareto.hpp"

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "config/config.hpp"
+#include "config/config_proto.hpp"
 #include "coordinator/local_evaluator.hpp"
 #include "coordinator/tuning_run.hpp"
 #include "tests/coordinator/stop_after.hpp"

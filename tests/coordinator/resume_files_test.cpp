@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include "common/files.hpp"
+#include "config/config_proto.hpp"
 #include "coordinator/results/checkpoint_file.hpp"
 #include "coordinator/local_evaluator.hpp"
 #include "coordinator/tuning_run.hpp"

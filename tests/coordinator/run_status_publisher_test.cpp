@@ -2,6 +2,7 @@
 // per 100 ms, and an iteration held back by that limit still reaches readers once it has passed
 // (no further iteration needed), so `dptune best` never lags a slow-then-quiet run.
 
+#include "config/config_proto.hpp"
 #include "coordinator/run_status_publisher.hpp"
 
 #include <gtest/gtest.h>

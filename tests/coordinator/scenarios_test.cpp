@@ -8,7 +8,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "config/config_proto.hpp"
 #include "coordinator/local_evaluator.hpp"
+#include "coordinator/objectives.hpp"
 #include "coordinator/tuning_run.hpp"
 #include "worker/candidate.hpp"
 

@@ -9,6 +9,7 @@
 
 #include "common/files.hpp"
 #include "common/hash.hpp"
+#include "config/config_proto.hpp"
 #include "coordinator/local_evaluator.hpp"
 #include "coordinator/tuning_run.hpp"
 #include "tests/coordinator/stop_after.hpp"

@@ -15,10 +15,11 @@
 #include "common/dds/messages/worker_status.hpp"
 #include "common/dds/sample.hpp"
 #include "config/config.hpp"
+#include "config/config_proto.hpp"
 #include "coordinator/results/checkpoint_file.hpp"
 #include "coordinator/dds/task_scheduler.hpp"
 #include "coordinator/dds/worker_registry.hpp"
-#include "coordinator/run_setup.hpp"
+#include "config/run_setup.hpp"
 #include "coordinator/tuning_run.hpp"
 
 namespace dptune::fuzz {
@@ -105,9 +106,13 @@ void ConfigCase(const uint8_t* data, size_t size) {
     Check(!config.status().message().empty());
     return;
   }
+  (void)SummariseConfig(text, "fuzz");  // the report's reading of any config that parses
   auto setup = MakeRunSetup(*config, "fuzz", std::nullopt);
   if (setup.ok()) {
-    (void)ConfigHash(setup->config);
+    // What a worker makes of the RunSpec bytes is the coordinator's set-up (same hash, names).
+    auto decoded = DecodeRunSetup(setup->config_bytes, "fuzz");
+    Check(decoded.ok() && decoded->config_hash == setup->config_hash &&
+          decoded->names == setup->names);
     (void)ValidateGains(setup->episode.controller, "fuzz");
   } else {
     Check(!setup.status().message().empty());

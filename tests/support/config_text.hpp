@@ -4,6 +4,7 @@
 #include <string>
 
 #include "config/config.hpp"
+#include "config/config_proto.hpp"
 #include "tests/support/must.hpp"
 
 namespace dptune::testing {

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "config/config.hpp"
+#include "config/config_proto.hpp"
 #include "tests/support/config_text.hpp"
 #include "worker/candidate.hpp"
 #include "worker/episode_summary.hpp"

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "config/config.hpp"
+#include "config/config_proto.hpp"
 #include "tests/support/config_text.hpp"
 #include "worker/episode_summary.hpp"
 #include "worker/sim/sea_state.hpp"

@@ -23,7 +23,7 @@
 #include "common/field_error.hpp"
 #include "common/logging.hpp"
 #include "common/run_id.hpp"
-#include "config/config.hpp"
+#include "config/run_setup.hpp"
 #include "worker/episode_pool.hpp"
 
 namespace dptune {
@@ -379,29 +379,23 @@ struct WorkerNode::Impl {
     spec->session = s.session;
     spec->created_unix_ms = s.created_unix_ms;
     const std::string source = "run " + s.run_id;
-    pb::RunConfig config;
     if (s.protocol != messages::kProtocol) {
       spec->error = source + ": " + messages::VersionMismatch("its coordinator", s.protocol);
-    } else if (!config.ParseFromString(s.config)) {
-      spec->error = source + ": RunSpec config is not a serialised dptune.pb.RunConfig";
-    } else if (ConfigHash(config) != s.spec_hash) {
-      spec->error = source + ": RunSpec config hash " + std::to_string(ConfigHash(config)) +
+      return spec;
+    }
+    auto setup = DecodeRunSetup(s.config, source);
+    if (!setup.ok()) {
+      spec->error = setup.status().message();
+    } else if (setup->config_hash != s.spec_hash) {
+      spec->error = source + ": RunSpec config hash " + std::to_string(setup->config_hash) +
                     " differs from its spec_hash " + std::to_string(s.spec_hash);
+    } else if (setup->search.size() > messages::kMaxGains) {
+      spec->error = source + ": " + std::to_string(setup->search.size()) +
+                    " search parameters; a task carries 1.." + std::to_string(messages::kMaxGains);
     } else {
-      auto scenarios = ToScenarios(config, source);
-      auto search = ToSearchSpace(config, source);
-      if (!scenarios.ok()) {
-        spec->error = scenarios.status().message();
-      } else if (!search.ok()) {
-        spec->error = search.status().message();
-      } else if (search->empty() || search->size() > messages::kMaxGains) {
-        spec->error = source + ": " + std::to_string(search->size()) +
-                      " search parameters; a task carries 1.." + std::to_string(messages::kMaxGains);
-      } else {
-        for (ScenarioSpec& sc : *scenarios) spec->episodes.push_back(std::move(sc.episode));
-        spec->bound_on = CostBoundIntegral(config);
-        for (const SearchParameter& p : *search) spec->names.push_back(p.name);
-      }
+      spec->episodes = setup->ScenarioEpisodes();
+      spec->bound_on = setup->bound_on();
+      spec->names = std::move(setup->names);
     }
     return spec;
   }

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "config/config.hpp"
+#include "config/config_proto.hpp"
 #include "worker/sim/episode.hpp"
 #include "worker/sim/sea_state.hpp"
 

@@ -1,13 +1,18 @@
 #pragma once
-/// A tuning run's validated set-up, built once from the config at the edge.
+/// A tuning run's validated set-up, built once from the config at the edge: the config layer's
+/// entry points (LoadRunSetup, ParseRunSetup, DecodeRunSetup; LoadScoring for `simulate`, whose
+/// config needs no search block; SummariseConfig, config.hpp, for the report). Past them no
+/// protobuf type is seen: the run, the worker, the report and `simulate` take plain structs.
 
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "common/field_error.hpp"  // AppendExactNumber
 #include "config/config.hpp"
-#include "coordinator/objectives.hpp"
+#include "config/objective.hpp"
 #include "coordinator/pso/islands.hpp"
 #include "coordinator/pso/options.hpp"
 #include "coordinator/pso/pareto.hpp"
@@ -16,8 +21,12 @@
 namespace dptune {
 
 struct RunSetup {
-  pb::RunConfig config;  ///< as loaded, with the seed override applied
-  std::string source;    ///< file name (or "configs/paper.textproto") for messages
+  /// The config as loaded, with the seed override applied: in protobuf text format (what a
+  /// results directory's config.textproto holds) and serialised (what RunSpec carries to workers;
+  /// config_hash is its hash).
+  std::string config_text;
+  std::string config_bytes;
+  std::string source;  ///< file name (or "configs/paper.textproto") for messages
   uint64_t config_hash = 0;
   sim::EpisodeSpec episode;  ///< the baseline: the config's own gains (= scenarios[0].episode)
   /// Every candidate is simulated in each scenario (one, unless the config lists `cases`).
@@ -34,6 +43,8 @@ struct RunSetup {
   /// optimizer.prune (default on): episodes get their particle's personal best as a cost bound.
   /// Never in a multi-objective run.
   bool prune = true;
+  /// The integral an episode's cost bound applies to: the first objective's.
+  sim::CostIntegral bound_on() const { return IntegralOf(objectives.front()); }
 
   bool multi_objective() const { return objectives.size() >= 2; }
   /// config `constraint` entries (the same in every scenario's episode): candidates are ranked
@@ -53,10 +64,8 @@ struct Scoring {
   std::vector<ScenarioSpec> scenarios;
   std::vector<Objective> objectives{Objective::kIse};
   Aggregation aggregation = Aggregation::kMean;
+  std::string config_text;  ///< the config in text format (what `simulate -o` records)
 };
-
-/// The config's scoring, validated as MakeRunSetup validates it.
-Expected<Scoring> ToScoring(const pb::RunConfig& config, const std::string& source);
 
 /// A stop criterion that a resume changed (`--resume DIR -c CONFIG` with a config that differs
 /// from the run's own in its stop criteria only; issue 13, item 16).
@@ -80,15 +89,6 @@ Expected<std::vector<StopCriterionChange>> StopCriteriaChanges(const RunSetup& b
 inline constexpr pso::BoundHandling kDefaultBoundHandling = pso::BoundHandling::kClamp;
 inline constexpr pso::Topology kDefaultTopology = pso::Topology::kGlobal;
 
-/// Converts the optimizer message into swarm options (unset fields keep the paper's defaults,
-/// bounds and topology the measured ones above). Refuses a topology the MATLAB variant cannot
-/// have. Precondition: CheckConfigValues passed (MakeRunSetup checks it first).
-Expected<pso::SwarmOptions> ToSwarmOptions(const pb::Optimizer& optimizer);
-
-/// The multi-objective PSO's options from the same message (archive_size, mutation_rate, and the
-/// shared swarm_size, inertia, c1, c2, max_iterations, seed).
-pso::MopsoOptions ToMopsoOptions(const pb::Optimizer& optimizer);
-
 /// The swarm as a log line names it: "30", or "8 islands x 40".
 inline std::string SwarmLabel(const RunSetup& setup) {
   const int size = setup.multi_objective() ? setup.mopso.swarm_size : setup.swarm.swarm_size;
@@ -110,11 +110,20 @@ std::vector<GainAtBound> GainsAtBounds(const RunSetup& setup, const std::vector<
 /// The warning for a result with gains on bounds: which, and what to do about it. "" for none.
 std::string AtBoundsAdvice(const std::vector<GainAtBound>& at_bounds);
 
-/// Validates everything a run needs: episode, search space (at least one parameter), optimiser.
-Expected<RunSetup> MakeRunSetup(pb::RunConfig config, const std::string& source,
-                                std::optional<uint64_t> seed_override);
-
 /// Loads `path` (or the paper's config when empty) and makes the set-up.
 Expected<RunSetup> LoadRunSetup(const std::string& path, std::optional<uint64_t> seed_override);
+
+/// The set-up of a config in protobuf text format (a results directory's config.textproto;
+/// `source` names it in messages).
+Expected<RunSetup> ParseRunSetup(std::string_view text, const std::string& source,
+                                 std::optional<uint64_t> seed_override = std::nullopt);
+
+/// The set-up of a serialised config (RunSpec.config: a worker's copy of its coordinator's run).
+Expected<RunSetup> DecodeRunSetup(std::string_view bytes, const std::string& source);
+
+/// Loads `path` (or the paper's config when empty) for `simulate`: its scoring, validated as
+/// MakeRunSetup validates it; the config needs no search block. `source` receives the name
+/// messages use for it.
+Expected<Scoring> LoadScoring(const std::string& path, std::string* source = nullptr);
 
 }  // namespace dptune

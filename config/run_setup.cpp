@@ -1,12 +1,14 @@
-#include "coordinator/run_setup.hpp"
+#include "config/run_setup.hpp"
 
 #include <algorithm>
 #include <initializer_list>
 #include <utility>
 
+#include <google/protobuf/text_format.h>
 #include <google/protobuf/util/message_differencer.h>
 
-#include "coordinator/scoring.hpp"
+#include "config/config_proto.hpp"
+
 
 namespace dptune {
 
@@ -124,6 +126,7 @@ Expected<Scoring> ToScoring(const pb::RunConfig& config, const std::string& sour
   RunSetup setup;
   if (Status s = ConvertCost(config, source, setup); !s.ok()) return s;
   Scoring scoring;
+  google::protobuf::TextFormat::PrintToString(config, &scoring.config_text);
   scoring.scenarios = std::move(*scenarios);
   scoring.objectives = std::move(setup.objectives);
   scoring.aggregation = setup.aggregation;
@@ -191,7 +194,8 @@ Expected<RunSetup> MakeRunSetup(pb::RunConfig config, const std::string& source,
   setup.cache = !config.optimizer().has_cache() || config.optimizer().cache();
   setup.prune = !config.optimizer().has_prune() || config.optimizer().prune();
   setup.config_hash = ConfigHash(config);
-  setup.config = std::move(config);
+  google::protobuf::TextFormat::PrintToString(config, &setup.config_text);
+  setup.config_bytes = config.SerializeAsString();
   setup.source = source;
   return setup;
 }
@@ -218,8 +222,12 @@ pb::RunConfig WithoutStopCriteria(pb::RunConfig config) {
 
 Expected<std::vector<StopCriterionChange>> StopCriteriaChanges(const RunSetup& before,
                                                                const RunSetup& after) {
-  const pb::RunConfig a = WithoutStopCriteria(before.config);
-  const pb::RunConfig b = WithoutStopCriteria(after.config);
+  // Both set-ups were made from a valid config: their bytes parse.
+  pb::RunConfig a, b;
+  a.ParseFromString(before.config_bytes);
+  b.ParseFromString(after.config_bytes);
+  a = WithoutStopCriteria(std::move(a));
+  b = WithoutStopCriteria(std::move(b));
   google::protobuf::util::MessageDifferencer differ;
   std::string report;
   differ.ReportDifferencesToString(&report);
@@ -263,6 +271,29 @@ Expected<RunSetup> LoadRunSetup(const std::string& path, std::optional<uint64_t>
   auto config = LoadConfigFile(path);
   if (!config.ok()) return config.status();
   return MakeRunSetup(std::move(*config), path, seed_override);
+}
+
+Expected<RunSetup> ParseRunSetup(std::string_view text, const std::string& source,
+                                 std::optional<uint64_t> seed_override) {
+  auto config = ParseConfigText(text, source);
+  if (!config.ok()) return config.status();
+  return MakeRunSetup(std::move(*config), source, seed_override);
+}
+
+Expected<RunSetup> DecodeRunSetup(std::string_view bytes, const std::string& source) {
+  pb::RunConfig config;
+  if (!config.ParseFromArray(bytes.data(), static_cast<int>(bytes.size()))) {
+    return InvalidArgument(source + ": RunSpec config is not a serialised dptune.pb.RunConfig");
+  }
+  return MakeRunSetup(std::move(config), source, std::nullopt);
+}
+
+Expected<Scoring> LoadScoring(const std::string& path, std::string* source) {
+  const std::string name = path.empty() ? "configs/paper.textproto" : path;
+  if (source != nullptr) *source = name;
+  auto config = path.empty() ? Expected<pb::RunConfig>(PaperConfig()) : LoadConfigFile(path);
+  if (!config.ok()) return config.status();
+  return ToScoring(*config, name);
 }
 
 std::vector<GainAtBound> GainsAtBounds(const RunSetup& setup, const std::vector<double>& position) {
