@@ -23,9 +23,10 @@
 #include "coordinator/pso/swarm.hpp"
 #include "coordinator/pso/swarm_state_proto.hpp"
 #include "coordinator/progress.hpp"
-#include "report/run_report.hpp"
+#include "coordinator/results/results_dir.hpp"
 #include "coordinator/run_status_publisher.hpp"
 #include "coordinator/tuning_run.hpp"
+#include "report/run_report.hpp"
 
 namespace dptune::app {
 namespace {
@@ -244,8 +245,7 @@ int RunCoordinator(const CoordinatorParams& params) {
     } else {
       (void)(*publisher)->PublishFailed(result.status().message());
     }
-    if (interrupted && std::filesystem::exists(std::filesystem::path(options->output_dir) /
-                                               "checkpoint.pb")) {
+    if (interrupted && results::ResultsDir::HasCheckpoint(options->output_dir)) {
       // Stopped by a signal while no worker could take the iteration's tasks: the checkpoint
       // of the last whole iteration stays, and best.json (state and stop_detail
       // interrupted) and report.html are written from it.

@@ -9,6 +9,7 @@
 #include "app/commands.hpp"
 #include "common/logging.hpp"
 #include "common/run_id.hpp"
+#include "coordinator/results/results_dir.hpp"
 
 namespace dptune::app {
 namespace {
@@ -50,8 +51,8 @@ void AddTuningOptions(CLI::App& cmd, RunCommandOptions& o) {
   cmd.add_option("-o,--output", o.output_dir, "Results directory (default: results/<run-id>)");
   cmd.add_option("--run-id", o.run_id, "Run id (default: UTC time stamp and 4 random hex digits)");
   cmd.add_option("--resume", o.resume_dir,
-                 "Continue the interrupted run in this results directory from its checkpoint.pb "
-                 "(with its own config.textproto unless -c is given)")
+                 "Continue the interrupted run in this results directory from its "
+                 "checkpoint.textproto (with its own config.textproto unless -c is given)")
       ->check(CLI::ExistingDirectory);
   CLI::Option* resume_existing = cmd.add_flag(
       "--resume-existing", o.resume_existing,
@@ -61,9 +62,7 @@ void AddTuningOptions(CLI::App& cmd, RunCommandOptions& o) {
   // After parsing, before the command runs: --resume-existing becomes --resume DIR when DIR
   // holds a checkpoint.
   cmd.parse_complete_callback([&o] {
-    std::error_code error;
-    if (o.resume_existing &&
-        std::filesystem::exists(std::filesystem::path(o.output_dir) / "checkpoint.pb", error)) {
+    if (o.resume_existing && results::ResultsDir::HasCheckpoint(o.output_dir)) {
       o.resume_dir = o.output_dir;
     }
   });

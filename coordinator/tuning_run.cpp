@@ -380,7 +380,7 @@ Expected<StartingRun> RestoreCheckpointFile(std::string_view file, const std::st
 }
 
 Expected<StartingRun> RestoreCheckpoint(const std::string& dir, const RunSetup& setup) {
-  const std::string path = (fs::path(dir) / "checkpoint.pb").string();
+  const std::string path = results::ResultsDir::CheckpointPathIn(dir);
   auto file = ReadFile(path);
   if (!file.ok()) return InvalidArgument(path + ": no checkpoint to resume from");
   return RestoreCheckpointFile(*file, path, setup);
@@ -410,7 +410,7 @@ Status ContinueFromCheckpoint(const std::string& dir, const StartingRun& started
   if (!result.run_id.empty() && !checkpoint.run_id().empty() &&
       result.run_id != checkpoint.run_id()) {
     return InvalidArgument("--run-id " + result.run_id + ": " +
-                           (fs::path(dir) / "checkpoint.pb").string() + " is of run " +
+                           results::ResultsDir::CheckpointPathIn(dir) + " is of run " +
                            checkpoint.run_id() +
                            " (a resumed run keeps its id; leave --run-id out)");
   }
@@ -540,7 +540,8 @@ Expected<pb::Checkpoint> LoadCheckpoint(const std::string& dir, const RunSetup& 
 
 const char* RunResultsFileIn(const std::string& dir) {
   std::error_code error;
-  for (const char* file : {"checkpoint.pb", "history.csv", "evaluations.csv", "best.json"}) {
+  for (const char* file : {"checkpoint.textproto", "checkpoint.pb", "history.csv",
+                           "evaluations.csv", "best.json"}) {
     if (std::filesystem::exists(std::filesystem::path(dir) / file, error)) return file;
   }
   return nullptr;

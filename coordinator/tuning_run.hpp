@@ -5,9 +5,10 @@
 ///
 /// Results directory (DIR):
 ///   config.textproto   the run's config (seed applied): what --resume reads back
-///   checkpoint.pb      swarm state after the last iteration (text format, written atomically,
-///                      sealed by a checksum line: results/checkpoint_file.hpp;
-///                      Checkpoint.swarm, or Checkpoint.mopso for a multi-objective run)
+///   checkpoint.textproto  swarm state after the last iteration (protobuf text format, written
+///                      atomically, sealed by a checksum line: results/checkpoint_file.hpp;
+///                      Checkpoint.swarm, or Checkpoint.mopso for a multi-objective run; an
+///                      older dptune named it checkpoint.pb, which a resume still reads)
 ///   history.csv        iteration, best_cost, mean_cost, evaluations, cache_hits, elapsed_s
 ///                      (results/history_csv.hpp: the island and front columns)
 ///   evaluations.csv    iteration, particle, <gains>, cost, status, cached, worker
@@ -106,7 +107,8 @@ class RunObserver {
 struct TuningRunOptions {
   std::string run_id;
   std::string output_dir;
-  /// Continue from output_dir/checkpoint.pb (the directory of an interrupted run).
+  /// Continue from output_dir/checkpoint.textproto (the directory of an interrupted run; an
+  /// older dptune's checkpoint.pb when that is all there is).
   bool resume = false;
   /// Write metrics.json and the trajectories of the best and baseline gains at the end.
   bool final_metrics = true;
@@ -114,7 +116,8 @@ struct TuningRunOptions {
   const std::atomic<bool>* stop_requested = nullptr;
 };
 
-/// Reads DIR/checkpoint.pb and checks it whole: its seal holds (checkpoint_file.hpp), it parses
+/// Reads DIR/checkpoint.textproto (or an older run's DIR/checkpoint.pb, ResultsDir::
+/// CheckpointPathIn) and checks it whole: its seal holds (checkpoint_file.hpp), it parses
 /// and is complete, it is of the run's
 /// kind (a single-objective `swarm` or a multi-objective `mopso` state, as setup.multi_objective()
 /// asks), belongs to this config, its evaluation count agrees with its iterations, and the swarm
@@ -126,9 +129,9 @@ Expected<pb::Checkpoint> LoadCheckpoint(const std::string& dir, const RunSetup& 
 Expected<pb::Checkpoint> CheckCheckpointFile(std::string_view file, const std::string& path,
                                              const RunSetup& setup);
 
-/// The first file of a run's results that `dir` holds (checkpoint.pb, history.csv,
-/// evaluations.csv, best.json), or nullptr: a new run there would overwrite them, so `run` asks
-/// for --resume or --force (and dptune.run for resume= or force=True).
+/// The first file of a run's results that `dir` holds (checkpoint.textproto, checkpoint.pb,
+/// history.csv, evaluations.csv, best.json), or nullptr: a new run there would overwrite them,
+/// so `run` asks for --resume or --force (and dptune.run for resume= or force=True).
 const char* RunResultsFileIn(const std::string& dir);
 
 /// A fresh run id: "YYYYMMDD-HHMMSS-xxxx" (UTC, 4 random hex digits).

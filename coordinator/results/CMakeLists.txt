@@ -1,7 +1,8 @@
 # The files of a results directory, each written and read back in one place (DESIGN.md:
-# results/): the directory as the run loop writes it (ResultsDir), checkpoint.pb's file format,
-# best.json (BestRecord), evaluations.csv (EvaluationsCsv), history.csv and pareto.csv. Below the run loop;
-# above common/, the simulator (its episode status) and the checkpoint's protobuf schema.
+# results/): the directory as the run loop writes it (ResultsDir), checkpoint.textproto's file
+# format, best.json (BestRecord), evaluations.csv (EvaluationsCsv), history.csv and pareto.csv.
+# Below the run loop; above common/, the simulator (its episode status) and the checkpoint's
+# protobuf schema.
 add_library(dptune_results STATIC
   results_dir.cpp checkpoint_file.cpp best_record.cpp evaluations_csv.cpp history_csv.cpp
   pareto_csv.cpp)

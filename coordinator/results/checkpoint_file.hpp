@@ -1,6 +1,6 @@
 #pragma once
-/// checkpoint.pb on disk: the protobuf text of a dptune.pb.Checkpoint (readable, diffable), then
-/// one line that seals it:
+/// checkpoint.textproto on disk: the protobuf text of a dptune.pb.Checkpoint (readable,
+/// diffable), then one line that seals it:
 ///
 ///   # dptune checkpoint format 2, fnv1a64 0123456789abcdef
 ///

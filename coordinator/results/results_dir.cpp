@@ -170,6 +170,19 @@ Status ResultsDir::StartFresh(const std::string& config_text, const std::string&
   return impl_->evaluations.Open(impl_->Path(kEvaluationsFile), evaluations_header, false);
 }
 
+std::string ResultsDir::CheckpointPathIn(const std::string& dir) {
+  const fs::path current = fs::path(dir) / kCheckpointFile;
+  const fs::path legacy = fs::path(dir) / kLegacyCheckpointFile;
+  std::error_code error;
+  if (!fs::exists(current, error) && fs::exists(legacy, error)) return legacy.string();
+  return current.string();
+}
+
+bool ResultsDir::HasCheckpoint(const std::string& dir) {
+  std::error_code error;
+  return fs::exists(CheckpointPathIn(dir), error);
+}
+
 Status ResultsDir::Resume(const pb::Checkpoint& checkpoint, int iteration,
                           const std::string& history_header,
                           const std::string& evaluations_header) {
@@ -191,8 +204,22 @@ Status ResultsDir::Resume(const pb::Checkpoint& checkpoint, int iteration,
       !s.ok()) {
     return s;
   }
-  return impl_->evaluations.Open(evaluations_path, evaluations_header, true,
-                                 evaluations_kept->digest());
+  if (Status s = impl_->evaluations.Open(evaluations_path, evaluations_header, true,
+                                         evaluations_kept->digest());
+      !s.ok()) {
+    return s;
+  }
+  const std::string legacy = impl_->Path(kLegacyCheckpointFile);
+  if (CheckpointPathIn(impl_->dir) != legacy) return Status::Ok();
+  // Read under the old name: the same checkpoint under the new one first, then the old file
+  // goes (a crash between the two leaves both; the new one is read).
+  if (Status s = WriteCheckpoint(checkpoint); !s.ok()) return s;
+  std::error_code error;
+  fs::remove(legacy, error);
+  if (error) return IoError(legacy + ": cannot remove: " + error.message());
+  spdlog::info("{}: continued as {} (the checkpoint's name now; the text format is the same)",
+               legacy, kCheckpointFile);
+  return Status::Ok();
 }
 
 Status ResultsDir::WriteConfig(const std::string& config_text) {

@@ -28,10 +28,19 @@ namespace dptune::results {
 class ResultsDir {
  public:
   static constexpr std::string_view kConfigFile = "config.textproto";
-  static constexpr std::string_view kCheckpointFile = "checkpoint.pb";
+  static constexpr std::string_view kCheckpointFile = "checkpoint.textproto";
+  /// The checkpoint's name in results directories of older dptune versions (the same protobuf
+  /// text): a resume reads it when kCheckpointFile is absent, and Resume renames it.
+  static constexpr std::string_view kLegacyCheckpointFile = "checkpoint.pb";
   static constexpr std::string_view kHistoryFile = "history.csv";
   static constexpr std::string_view kEvaluationsFile = "evaluations.csv";
   static constexpr std::string_view kBestFile = "best.json";
+
+  /// The checkpoint a resume of `dir` reads: dir/checkpoint.textproto, else dir/checkpoint.pb
+  /// when only that one (an older dptune's) is there; dir/checkpoint.textproto when neither is.
+  static std::string CheckpointPathIn(const std::string& dir);
+  /// Whether `dir` holds a checkpoint, under either name.
+  static bool HasCheckpoint(const std::string& dir);
 
   /// Creates `dir` if need be, checks that it is writable with `min_free_bytes` free, and takes
   /// its writer lock (DirectoryLock: a second run or --resume of it is refused, naming the
@@ -57,17 +66,18 @@ class ResultsDir {
   /// then cut back to it and opened for appending. With the checkpoint's digests a missing,
   /// shorter or different file is refused (its lost rows cannot be rebuilt); an older
   /// checkpoint without them needs the header and keeps the rows up to `iteration`. Refusals
-  /// are InvalidArgument (exit 2) naming the file and the way out.
+  /// are InvalidArgument (exit 2) naming the file and the way out. A checkpoint read under its
+  /// old name is written as checkpoint.textproto and the old file removed.
   Status Resume(const pb::Checkpoint& checkpoint, int iteration,
                 const std::string& history_header, const std::string& evaluations_header);
 
   /// config.textproto, now (atomically): a resume with new stop criteria takes the new config.
   Status WriteConfig(const std::string& config_text);
-  /// checkpoint.pb, now (atomically, sealed), with both CSVs' digests as they stand.
+  /// checkpoint.textproto, now (atomically, sealed), with both CSVs' digests as they stand.
   Status WriteCheckpoint(pb::Checkpoint checkpoint);
 
   /// One iteration: `evaluation_rows` (whole lines) appended to evaluations.csv, `history_row`
-  /// to history.csv, then `checkpoint` (its CSV digests set here) replaces checkpoint.pb, in
+  /// to history.csv, then `checkpoint` (its CSV digests set here) replaces checkpoint.textproto, in
   /// that order on the writer's thread. Returns the first failed write's Status (the disk
   /// full...): once one failed, nothing more is written.
   Status AppendIteration(std::string evaluation_rows, std::string history_row,

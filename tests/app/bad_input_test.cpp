@@ -151,8 +151,8 @@ TEST(ResultsDirectoryTest, AnotherRunNeedsForceAndResumeKeepsTheId) {
   ASSERT_EQ(RunDptune(run + " --run-id first").exit_code, 0);
   const CliResult again = RunDptune(run);
   EXPECT_EQ(again.exit_code, 2);
-  EXPECT_THAT(again.err, HasSubstr("holds the results of a run (checkpoint.pb); continue it with "
-                                   "--resume"));
+  EXPECT_THAT(again.err, HasSubstr("holds the results of a run (checkpoint.textproto); continue "
+                                   "it with --resume"));
   const CliResult other = RunDptune("run --in-process -q --resume " + dir + "/out --run-id second");
   EXPECT_EQ(other.exit_code, 2);
   EXPECT_THAT(other.err, HasSubstr("is of run first (a resumed run keeps its id"));
@@ -199,11 +199,11 @@ TEST(ResultsDirectoryTest, ASecondWriterIsRefusedAKilledOnesLockIsTakenOver) {
                                       "/c.textproto -o " + dir + "/out > /dev/null 2>&1 & echo $!");
   ASSERT_EQ(started.exit_code, 0);
   const pid_t owner = static_cast<pid_t>(std::stol(started.out));
-  for (int i = 0; i < 600 && !fs::exists(dir + "/out/checkpoint.pb"); ++i) {
+  for (int i = 0; i < 600 && !fs::exists(dir + "/out/checkpoint.textproto"); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   ASSERT_TRUE(fs::exists(dir + "/out/run.lock"));
-  ASSERT_TRUE(fs::exists(dir + "/out/checkpoint.pb"));
+  ASSERT_TRUE(fs::exists(dir + "/out/checkpoint.textproto"));
   const CliResult second = RunDptune("run --in-process -q --resume " + dir + "/out");
   EXPECT_EQ(second.exit_code, 2);
   EXPECT_THAT(second.err, HasSubstr("results directory in use by process " +

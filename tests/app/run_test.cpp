@@ -72,7 +72,8 @@ int InterruptedRun(const std::string& config, const std::string& out) {
   }
   // Wait until some iterations are checkpointed, then interrupt.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (!fs::exists(out + "/checkpoint.pb") && std::chrono::steady_clock::now() < deadline) {
+  while (!fs::exists(out + "/checkpoint.textproto") &&
+         std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
@@ -115,7 +116,7 @@ TEST(RunCliTest, PaperRunWritesTheResultsDirectory) {
                                " episodes (" + std::to_string(hits) + " from the cache, " +
                                std::to_string(episodes - hits) + " simulated)"));
   EXPECT_THAT(r.err, HasSubstr(" from the cache)  simulated "));
-  for (const char* f : {"history.csv", "evaluations.csv", "checkpoint.pb", "metrics.json",
+  for (const char* f : {"history.csv", "evaluations.csv", "checkpoint.textproto", "metrics.json",
                         "config.textproto", "trajectory_best.csv", "trajectory_baseline.csv"}) {
     EXPECT_TRUE(fs::exists(dir + "/out/" + f)) << f;
   }
@@ -208,7 +209,7 @@ optimizer { swarm_size: 16 max_iterations: )" << (kSanitized ? 25 : 200) << R"( 
   const CliResult wrong =
       RunDptune("run --in-process -q -c " + scalar + " --resume " + dir + "/parts");
   EXPECT_EQ(wrong.exit_code, 2);
-  EXPECT_THAT(wrong.err, HasSubstr(dir + "/parts/checkpoint.pb: the checkpoint of a "
+  EXPECT_THAT(wrong.err, HasSubstr(dir + "/parts/checkpoint.textproto: the checkpoint of a "
                                          "multi-objective (MOPSO, cost.objectives) run"));
 
   // A multi-objective run's max_iterations is part of its algorithm (the mutation decays over
@@ -277,13 +278,13 @@ TEST(RunCliTest, AFinishedRunExtendedByResumeEqualsTheLongerRun) {
   ASSERT_EQ(RunDptune(run + long_config + " -o " + dir + "/whole").exit_code, 0);
 
   // Anything else that changes is refused, naming it, and leaves the directory alone.
-  const std::string before = Slurp(dir + "/extended/checkpoint.pb");
+  const std::string before = Slurp(dir + "/extended/checkpoint.textproto");
   const CliResult other = RunDptune(run + other_config + " --resume " + dir + "/extended");
   EXPECT_EQ(other.exit_code, 2);
   EXPECT_THAT(other.err, HasSubstr("checkpoint belongs to another config: " + other_config +
                                    " differs from the run's own config in more than its stop "
                                    "criteria (added: optimizer.swarm_size: 20)"));
-  EXPECT_EQ(Slurp(dir + "/extended/checkpoint.pb"), before);
+  EXPECT_EQ(Slurp(dir + "/extended/checkpoint.textproto"), before);
 
   const CliResult extended = RunDptune(run + long_config + " --resume " + dir + "/extended");
   ASSERT_EQ(extended.exit_code, 0) << extended.err;
@@ -323,6 +324,14 @@ TEST(RunCliTest, ResumeExistingStartsOrContinuesTheRunInTheDirectory) {
   ASSERT_EQ(again.exit_code, 0) << again.err;
   EXPECT_THAT(again.err, HasSubstr("run " + run_id + ": resuming at iteration 3"));
   EXPECT_EQ(ReadJson(dir + "/out/best.json")["run_id"], run_id);
+  // A directory of an older dptune (its checkpoint named checkpoint.pb) is continued too.
+  fs::rename(dir + "/out/checkpoint.textproto", dir + "/out/checkpoint.pb");
+  const CliResult old_name = RunDptune(args);
+  ASSERT_EQ(old_name.exit_code, 0) << old_name.err;
+  EXPECT_THAT(old_name.err, HasSubstr("run " + run_id + ": resuming at iteration 3"));
+  EXPECT_THAT(old_name.err, HasSubstr("checkpoint.pb: continued as checkpoint.textproto"));
+  EXPECT_TRUE(fs::exists(dir + "/out/checkpoint.textproto"));
+  EXPECT_FALSE(fs::exists(dir + "/out/checkpoint.pb"));
   const CliResult alone = RunDptune("run --in-process --resume-existing");
   EXPECT_EQ(alone.exit_code, 2);
   EXPECT_THAT(alone.err, HasSubstr("--resume-existing requires --output"));
@@ -333,7 +342,7 @@ TEST(RunCliTest, ResumeOfACorruptCheckpointIsRefused) {
   const std::string dir = FreshDir("run-corrupt");
   const std::string config = WriteConfig(dir, "optimizer { max_iterations: 3 }");
   ASSERT_EQ(RunDptune("run --in-process -q -c " + config + " -o " + dir + "/out").exit_code, 0);
-  std::ofstream(dir + "/out/checkpoint.pb") << "swarm { position: [1, 2";
+  std::ofstream(dir + "/out/checkpoint.textproto") << "swarm { position: [1, 2";
   const CliResult r = RunDptune("run --in-process -q -c " + config + " --resume " + dir + "/out");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.err, HasSubstr("corrupt or truncated checkpoint"));

@@ -127,10 +127,10 @@ nlohmann::json BestWithoutTime(const std::string& dir) {
   return best;
 }
 
-// checkpoint.pb without what holds the time: its elapsed_s line, the history_csv digest (of rows
-// that end with elapsed_s) and its seal (a hash of the content).
+// checkpoint.textproto without what holds the time: its elapsed_s line, the history_csv digest
+// (of rows that end with elapsed_s) and its seal (a hash of the content).
 std::string CheckpointWithoutTime(const std::string& dir) {
-  std::stringstream in(Slurp(dir + "/checkpoint.pb"));
+  std::stringstream in(Slurp(dir + "/checkpoint.textproto"));
   std::string line, out;
   bool in_history_digest = false;
   while (std::getline(in, line)) {
@@ -158,7 +158,7 @@ Expected<TuningResult> RunMo(const RunSetup& setup, const std::string& dir, bool
   return RunTuning(setup, local, options, observer);
 }
 
-// Stopped after k iterations (as by SIGINT) and resumed from checkpoint.pb: pareto.csv,
+// Stopped after k iterations (as by SIGINT) and resumed from checkpoint.textproto: pareto.csv,
 // evaluations.csv, history.csv (but its wall times) and best.json (but elapsed_s) are those of one
 // uninterrupted run, byte for byte; the cache counts continue (it is refilled from
 // evaluations.csv).
@@ -182,7 +182,7 @@ void ExpectResumeEqualsOneRun(const RunSetup& setup, std::initializer_list<int> 
     EXPECT_EQ(partial["state"], "interrupted");
     EXPECT_EQ(partial["iterations"], k);
     EXPECT_TRUE(fs::exists(parts + "/pareto.csv")) << "partial results include the front so far";
-    const std::string checkpoint = Slurp(parts + "/checkpoint.pb");
+    const std::string checkpoint = Slurp(parts + "/checkpoint.textproto");
     EXPECT_THAT(checkpoint, ::testing::HasSubstr("mopso {"));
     EXPECT_THAT(checkpoint, ::testing::HasSubstr("iteration: " + std::to_string(k)));
     // A torn tail from the interrupted process (rows past the checkpoint) is dropped on resume.
@@ -240,7 +240,7 @@ TEST(ParetoRunTest, ResumeRefusesACheckpointOfTheOtherKind) {
   ASSERT_FALSE(refused.ok());
   EXPECT_EQ(refused.status().code(), StatusCode::kInvalidArgument);
   EXPECT_THAT(refused.status().message(),
-              ::testing::HasSubstr(scalar_dir + "/checkpoint.pb: the checkpoint of a "
+              ::testing::HasSubstr(scalar_dir + "/checkpoint.textproto: the checkpoint of a "
                                    "single-objective (PSO) run, but mo.textproto is a "
                                    "multi-objective (MOPSO, cost.objectives) run"));
   EXPECT_EQ(Slurp(scalar_dir + "/history.csv"), before) << "a refused resume changes nothing";
@@ -253,7 +253,7 @@ TEST(ParetoRunTest, ResumeRefusesACheckpointOfTheOtherKind) {
   ASSERT_FALSE(refused.ok());
   EXPECT_EQ(refused.status().code(), StatusCode::kInvalidArgument);
   EXPECT_THAT(refused.status().message(),
-              ::testing::HasSubstr(mopso_dir + "/checkpoint.pb: the checkpoint of a "
+              ::testing::HasSubstr(mopso_dir + "/checkpoint.textproto: the checkpoint of a "
                                    "multi-objective (MOPSO, cost.objectives) run, but "
                                    "single.textproto is a single-objective (PSO) run"));
   fs::remove_all(scalar_dir);
@@ -266,7 +266,7 @@ TEST(ParetoRunTest, ResumeRefusesABrokenMopsoCheckpoint) {
   std::atomic<bool> stop{false};
   StopAfter stopper(2, stop);
   ASSERT_TRUE(RunMo(setup, dir, false, &stopper, &stop).ok());
-  const std::string path = dir + "/checkpoint.pb";
+  const std::string path = dir + "/checkpoint.textproto";
   const std::string text = Slurp(path);
 
   // Cut anywhere in the mopso block (the last one): it no longer parses.

@@ -15,8 +15,9 @@
 
 #include "common/files.hpp"
 #include "config/config_proto.hpp"
-#include "coordinator/results/checkpoint_file.hpp"
 #include "coordinator/local_evaluator.hpp"
+#include "coordinator/results/checkpoint_file.hpp"
+#include "coordinator/results/results_dir.hpp"
 #include "coordinator/tuning_run.hpp"
 #include "tests/coordinator/stop_after.hpp"
 
@@ -86,11 +87,17 @@ std::string WithoutLastColumn(const std::string& text) {
   return out;
 }
 
-// checkpoint.pb as dptune wrote it before 2026-12-17: no CSV digests, sealed again.
+// A checkpoint under the name older versions gave it (checkpoint.pb: the same text).
+void UseTheOldName(const std::string& dir) {
+  fs::rename(dir + "/checkpoint.textproto", dir + "/checkpoint.pb");
+}
+
+// The checkpoint as dptune wrote it before 2026-12-17: no CSV digests, sealed again, and under
+// the name it had then.
 void DropTheDigests(const std::string& dir) {
-  auto file = ReadFile(dir + "/checkpoint.pb");
+  auto file = ReadFile(dir + "/checkpoint.textproto");
   ASSERT_TRUE(file.ok());
-  auto body = UnsealCheckpoint(*file, "checkpoint.pb");
+  auto body = UnsealCheckpoint(*file, "checkpoint.textproto");
   ASSERT_TRUE(body.ok()) << body.status().message();
   std::stringstream in{std::string(*body)};
   std::string line, kept;
@@ -101,7 +108,8 @@ void DropTheDigests(const std::string& dir) {
     if (in_digest && line == "}") in_digest = false;
   }
   ASSERT_THAT(kept, ::testing::Not(HasSubstr("fnv1a64")));
-  Put(dir + "/checkpoint.pb", SealCheckpoint(kept));
+  Put(dir + "/checkpoint.textproto", SealCheckpoint(kept));
+  UseTheOldName(dir);
 }
 
 struct Tamper {
@@ -175,7 +183,7 @@ TEST(ResumeFilesTest, ACheckpointCopiedFromAnotherRunIsRefused) {
   const std::string dir_a = TempDir("copied-a"), dir_b = TempDir("copied-b");
   ASSERT_TRUE(RunSmall(a, dir_a, false).ok());
   ASSERT_TRUE(RunSmall(b, dir_b, false).ok());
-  for (const char* name : {"checkpoint.pb", "config.textproto"}) {
+  for (const char* name : {"checkpoint.textproto", "config.textproto"}) {
     fs::copy_file(dir_a + "/" + name, dir_b + "/" + name, fs::copy_options::overwrite_existing);
   }
   auto resumed = RunSmall(a, dir_b, true);
@@ -186,17 +194,23 @@ TEST(ResumeFilesTest, ACheckpointCopiedFromAnotherRunIsRefused) {
   fs::remove_all(dir_b);
 }
 
+// The checkpoint a resume starts from: this version's; an older version's under its old name;
+// an older one still, without the CSV digests (and under the old name).
+enum class Checkpoint { kCurrent, kOldName, kNoDigests };
+
 // What an interrupted iteration leaves after the checkpoint (its rows written, the checkpoint
-// not yet; a torn last line) is cut, and the resumed run equals one uninterrupted run: with the
-// digests, and with an older checkpoint that has none.
-void ExpectRowsAfterTheCheckpointAreRedone(bool legacy) {
+// not yet; a torn last line) is cut, and the resumed run equals one uninterrupted run, from
+// each kind of checkpoint. One under the old name is continued as checkpoint.textproto.
+void ExpectRowsAfterTheCheckpointAreRedone(Checkpoint kind) {
   const RunSetup setup = SmallSetup(5);
   const std::string whole = TempDir("whole"), parts = TempDir("parts");
   ASSERT_TRUE(RunSmall(setup, whole, false).ok());
   auto first = RunSmall(setup, parts, false, /*stop_after=*/2);
   ASSERT_TRUE(first.ok());
   ASSERT_EQ(first->iterations, 2);
-  if (legacy) DropTheDigests(parts);
+  if (kind == Checkpoint::kOldName) UseTheOldName(parts);
+  if (kind == Checkpoint::kNoDigests) DropTheDigests(parts);
+  EXPECT_EQ(results::ResultsDir::HasCheckpoint(parts), true);
   std::ofstream(parts + "/evaluations.csv", std::ios::app) << "3,0,1,2,3,4,ok,0,w\n3,1,5";
   std::ofstream(parts + "/history.csv", std::ios::app) << "3,1,2,3,4,5\n";
   auto resumed = RunSmall(setup, parts, true);
@@ -206,6 +220,8 @@ void ExpectRowsAfterTheCheckpointAreRedone(bool legacy) {
             WithoutLastColumn(Slurp(whole + "/history.csv")));
   EXPECT_EQ(WithoutLastColumn(WithoutLastColumn(Slurp(parts + "/evaluations.csv"))),
             WithoutLastColumn(WithoutLastColumn(Slurp(whole + "/evaluations.csv"))));
+  EXPECT_TRUE(fs::exists(parts + "/checkpoint.textproto"));
+  EXPECT_FALSE(fs::exists(parts + "/checkpoint.pb")) << "the old name is gone after a resume";
   // The resumed run's own checkpoint vouches for the repaired files: a second resume accepts them.
   EXPECT_TRUE(RunSmall(setup, parts, true).ok());
   fs::remove_all(whole);
@@ -213,11 +229,30 @@ void ExpectRowsAfterTheCheckpointAreRedone(bool legacy) {
 }
 
 TEST(ResumeFilesTest, RowsAfterTheCheckpointAreCutAndRedone) {
-  ExpectRowsAfterTheCheckpointAreRedone(false);
+  ExpectRowsAfterTheCheckpointAreRedone(Checkpoint::kCurrent);
+}
+
+TEST(ResumeFilesTest, ACheckpointUnderItsOldNameIsResumedAndRenamed) {
+  ExpectRowsAfterTheCheckpointAreRedone(Checkpoint::kOldName);
 }
 
 TEST(ResumeFilesTest, RowsAfterAnOlderCheckpointAreCutAndRedone) {
-  ExpectRowsAfterTheCheckpointAreRedone(true);
+  ExpectRowsAfterTheCheckpointAreRedone(Checkpoint::kNoDigests);
+}
+
+// Both names present (a crash between writing the new one and removing the old): the new one is
+// the checkpoint; the old one is left alone.
+TEST(ResumeFilesTest, TheNewNameWinsOverTheOld) {
+  const std::string dir = TempDir("both-names");
+  fs::create_directories(dir);
+  EXPECT_EQ(results::ResultsDir::CheckpointPathIn(dir), dir + "/checkpoint.textproto");
+  EXPECT_FALSE(results::ResultsDir::HasCheckpoint(dir));
+  Put(dir + "/checkpoint.pb", "x");
+  EXPECT_EQ(results::ResultsDir::CheckpointPathIn(dir), dir + "/checkpoint.pb");
+  EXPECT_TRUE(results::ResultsDir::HasCheckpoint(dir));
+  Put(dir + "/checkpoint.textproto", "y");
+  EXPECT_EQ(results::ResultsDir::CheckpointPathIn(dir), dir + "/checkpoint.textproto");
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -330,9 +330,10 @@ TEST(TuningRunTest, ResumeRefusesATruncatedCheckpoint) {
   const std::string dir = TempDir("truncated");
   const RunSetup setup = PaperSetup(1, "optimizer { max_iterations: 3 }");
   RunPaper(setup, 2, dir);
-  auto text = ReadFile(dir + "/checkpoint.pb");
+  auto text = ReadFile(dir + "/checkpoint.textproto");
   ASSERT_TRUE(text.ok());
-  ASSERT_TRUE(WriteFileAtomically(dir + "/checkpoint.pb", text->substr(0, text->size() / 2)).ok());
+  ASSERT_TRUE(
+      WriteFileAtomically(dir + "/checkpoint.textproto", text->substr(0, text->size() / 2)).ok());
   LocalEvaluator local(setup.episode, setup.names, 1);
   TuningRunOptions options;
   options.output_dir = dir;

@@ -75,7 +75,7 @@ TEST_F(ResumeTest, KillNineOfAMultiObjectiveCoordinatorThenResumeGivesTheUninter
   const int checkpointed = CheckpointIterations(out);
   ASSERT_GE(checkpointed, 9);
   ASSERT_LT(checkpointed, 80) << "the run ended before the kill: make it longer";
-  EXPECT_NE(Slurp(out + "/checkpoint.pb").find("mopso {"), std::string::npos);
+  EXPECT_NE(Slurp(out + "/checkpoint.textproto").find("mopso {"), std::string::npos);
 
   Process& second = StartCoordinator({"--resume", out, "--min-workers", "1"}, "second");
   ASSERT_EQ(second.Wait(kRunPatience), 0) << second.Err();
@@ -184,11 +184,11 @@ TEST_F(ResumeTest, ForeignCorruptOrTruncatedCheckpointIsRefusedAndLeavesTheDirec
   refused("-c " + other, "checkpoint belongs to another config", "another config");
   refused("--run-id someone-else", "is of run " + run_id, "another run id");
 
-  const std::string checkpoint = before.at("checkpoint.pb");
+  const std::string checkpoint = before.at("checkpoint.textproto");
   auto with_checkpoint = [&](const std::string& text, const std::string& message,
                              const std::string& what) {
-    std::ofstream(out + "/checkpoint.pb", std::ios::trunc) << text;
-    before["checkpoint.pb"] = text;
+    std::ofstream(out + "/checkpoint.textproto", std::ios::trunc) << text;
+    before["checkpoint.textproto"] = text;
     refused("", message, what);
   };
   with_checkpoint("this is not a checkpoint {", "corrupt or truncated checkpoint", "garbage");
@@ -221,14 +221,14 @@ TEST_F(ResumeTest, ForeignCorruptOrTruncatedCheckpointIsRefusedAndLeavesTheDirec
   with_checkpoint(flipped, "checksum mismatch", "a digit of rng_state changed");
   // The altered count sealed again (as a buggy writer would have written it): the seal holds,
   // the count does not agree with the iterations.
-  auto body = UnsealCheckpoint(checkpoint, "checkpoint.pb");
+  auto body = UnsealCheckpoint(checkpoint, "checkpoint.textproto");
   ASSERT_TRUE(body.ok()) << body.status().message();
   std::string resealed(*body);
   resealed.replace(resealed.find("\nevaluations: "), 14, "\nevaluations: 9");
   with_checkpoint(SealCheckpoint(resealed), "corrupt checkpoint:", "altered count, resealed");
 
   // The real checkpoint back: the run resumes and ends as if never stopped.
-  std::ofstream(out + "/checkpoint.pb", std::ios::trunc) << checkpoint;
+  std::ofstream(out + "/checkpoint.textproto", std::ios::trunc) << checkpoint;
   Process& second = StartCoordinator({"--resume", out, "--min-workers", "2"}, "second");
   ASSERT_EQ(second.Wait(kRunPatience), 0) << second.Err();
   ExpectSameResult(out, twin);

@@ -531,7 +531,7 @@ TEST_F(DdsServiceTest, ASecondCoordinatorOfALiveRunIdIsRefusedAndAWithdrawnSpecI
                               std::to_string(first.pid()) + " on host "),
             std::string::npos)
       << second.Err();
-  EXPECT_FALSE(fs::exists(Path("second") + "/checkpoint.pb"));
+  EXPECT_FALSE(fs::exists(Path("second") + "/checkpoint.textproto"));
 
   {
     dds::ParticipantOptions po;

@@ -323,7 +323,7 @@ void CheckpointCase(const uint8_t* data, size_t size) {
   const std::string rest(reinterpret_cast<const char*>(data) + 1, size - 1);
   const std::string file = seal ? SealCheckpoint(rest) : rest;
   const RunSetup& setup = multi_objective ? multi : single;
-  const std::string path = "fuzz/checkpoint.pb";
+  const std::string path = "fuzz/checkpoint.textproto";
   auto checkpoint = CheckCheckpointFile(file, path, setup);
   if (!checkpoint.ok()) {
     Check(checkpoint.status().message().find(path) != std::string::npos);

@@ -22,10 +22,10 @@ void ResultCase(const uint8_t* data, size_t size);
 void WorkerStatusCase(const uint8_t* data, size_t size);
 /// A received Task sample, decoded as a worker does.
 void TaskCase(const uint8_t* data, size_t size);
-/// A checkpoint.pb read back for a resume (CheckCheckpointFile): the first byte picks the run's
-/// kind (single- or multi-objective set-up) and whether the rest is sealed first (to reach the
-/// parser and the restore) or taken as the whole file (to test the seal). A refusal names the
-/// file; an accepted checkpoint restores the swarm it describes.
+/// A checkpoint.textproto read back for a resume (CheckCheckpointFile): the first byte picks the
+/// run's kind (single- or multi-objective set-up) and whether the rest is sealed first (to reach
+/// the parser and the restore) or taken as the whole file (to test the seal). A refusal names
+/// the file; an accepted checkpoint restores the swarm it describes.
 void CheckpointCase(const uint8_t* data, size_t size);
 
 }  // namespace dptune::fuzz

@@ -66,7 +66,7 @@ std::set<std::string> WorkersInEvaluations(const std::string& dir) {
 }
 
 int CheckpointIterations(const std::string& dir) {
-  const std::string text = Slurp(dir + "/checkpoint.pb");
+  const std::string text = Slurp(dir + "/checkpoint.textproto");
   const size_t at = text.find("iteration: ");
   if (at == std::string::npos) return -1;
   return std::atoi(text.c_str() + at + 11);

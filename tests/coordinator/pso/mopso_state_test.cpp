@@ -59,7 +59,7 @@ void Finish(MultiObjectiveSwarm& swarm, Trace* trace) {
   trace->archive = swarm.archive().points();
 }
 
-// Through the protobuf text format (what checkpoint.pb holds) and back.
+// Through the protobuf text format (what checkpoint.textproto holds) and back.
 MopsoState ThroughProto(const MopsoState& state) {
   pb::MopsoState proto;
   ToProto(state, &proto);

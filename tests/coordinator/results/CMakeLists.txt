@@ -4,7 +4,7 @@ dptune_add_test(coordinator_results_evaluations_csv_test SOURCES evaluations_csv
   LIBS dptune::results GTest::gmock)
 dptune_add_test(coordinator_results_pareto_csv_test SOURCES pareto_csv_test.cpp
   LIBS dptune::results GTest::gmock)
-# checkpoint.pb's seal and text (kept its name from before it moved into results/).
+# checkpoint.textproto's seal and text (the test kept its name from before it moved into results/).
 dptune_add_test(coordinator_checkpoint_file_test SOURCES checkpoint_file_test.cpp
   LIBS dptune::results GTest::gmock)
 # The results directory: fresh start, iterations in order with their digests, resume's cut and

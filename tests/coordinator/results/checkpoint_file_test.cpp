@@ -1,5 +1,5 @@
-// checkpoint.pb's seal (coordinator/results/checkpoint_file.hpp): every change of a sealed file is
-// refused, naming the file and the reason; the seal round-trips.
+// checkpoint.textproto's seal (coordinator/results/checkpoint_file.hpp): every change of a sealed
+// file is refused, naming the file and the reason; the seal round-trips.
 #include "coordinator/results/checkpoint_file.hpp"
 
 #include <gmock/gmock.h>
@@ -23,7 +23,7 @@ TEST(CheckpointFileTest, SealRoundTripsAndIsOneCommentLine) {
   ASSERT_EQ(sealed.substr(0, sizeof kBody - 1), kBody);
   const std::string seal = sealed.substr(sizeof kBody - 1);
   EXPECT_THAT(seal, ::testing::MatchesRegex("# dptune checkpoint format 2, fnv1a64 [0-9a-f]{16}\n"));
-  auto body = UnsealCheckpoint(sealed, "dir/checkpoint.pb");
+  auto body = UnsealCheckpoint(sealed, "dir/checkpoint.textproto");
   ASSERT_TRUE(body.ok()) << body.status().message();
   EXPECT_EQ(*body, kBody);
 }
@@ -36,9 +36,10 @@ TEST(CheckpointFileTest, EveryByteChangeIsRefused) {
     for (const char delta : {1, 2, 0x20}) {
       std::string changed = sealed;
       changed[i] = static_cast<char>(changed[i] ^ delta);
-      auto r = UnsealCheckpoint(changed, "dir/checkpoint.pb");
+      auto r = UnsealCheckpoint(changed, "dir/checkpoint.textproto");
       ASSERT_FALSE(r.ok()) << "byte " << i << " ^ " << int{delta};
-      EXPECT_THAT(r.status().message(), HasSubstr("dir/checkpoint.pb: corrupt or truncated checkpoint"));
+      EXPECT_THAT(r.status().message(),
+                  HasSubstr("dir/checkpoint.textproto: corrupt or truncated checkpoint"));
     }
   }
 }
