@@ -1,8 +1,8 @@
 #pragma once
 /// The config layer's inside: parsing protobuf text format (idl/config.proto) and converting the
 /// message into the plain structs of config.hpp and run_setup.hpp, validating every field on the
-/// way. Only the config layer, its tests, the fuzzers and the Python binding (which builds
-/// configs in code) include this; the rest of the house starts from LoadRunSetup & co.
+/// way. Only the config layer, its tests and the fuzzers include this; the rest of the house
+/// (the run, the worker, the report, `simulate`, the Python module) starts from LoadRunSetup & co.
 
 #include <cstdint>
 #include <optional>

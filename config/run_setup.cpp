@@ -296,6 +296,12 @@ Expected<Scoring> LoadScoring(const std::string& path, std::string* source) {
   return ToScoring(*config, name);
 }
 
+Expected<Scoring> ParseScoring(std::string_view text, const std::string& source) {
+  auto config = ParseConfigText(text, source);
+  if (!config.ok()) return config.status();
+  return ToScoring(*config, source);
+}
+
 std::vector<GainAtBound> GainsAtBounds(const RunSetup& setup, const std::vector<double>& position) {
   std::vector<GainAtBound> out;
   const size_t n = std::min({position.size(), setup.names.size(), setup.bounds.lower.size(),

@@ -125,5 +125,7 @@ Expected<RunSetup> DecodeRunSetup(std::string_view bytes, const std::string& sou
 /// MakeRunSetup validates it; the config needs no search block. `source` receives the name
 /// messages use for it.
 Expected<Scoring> LoadScoring(const std::string& path, std::string* source = nullptr);
+/// The scoring of a config in protobuf text format.
+Expected<Scoring> ParseScoring(std::string_view text, const std::string& source);
 
 }  // namespace dptune

@@ -16,14 +16,12 @@
 #include <thread>
 #include <vector>
 
-#include <google/protobuf/text_format.h>
 #include <nlohmann/json.hpp>
 
 #include "common/files.hpp"
 #include "common/logging.hpp"
 #include "common/run_id.hpp"
-#include "config/config.hpp"
-#include "config/config_proto.hpp"
+#include "config/run_setup.hpp"
 #include "coordinator/gain_sets.hpp"
 #include "coordinator/local_evaluator.hpp"
 #include "coordinator/scoring.hpp"
@@ -66,7 +64,6 @@ int ThreadCount(std::optional<int> threads) {
 /// space and the optimiser: RunSetup) when the config has a search block (it is then validated
 /// on load), else the reason evaluate and run will give.
 struct Config {
-  pb::RunConfig proto;
   std::string source;
   Scoring scoring;
   std::optional<RunSetup> setup;
@@ -82,27 +79,27 @@ struct Config {
   }
 };
 
-std::shared_ptr<Config> MakeConfig(pb::RunConfig proto, std::string source) {
+std::shared_ptr<Config> MakeConfig(Scoring scoring, std::string source) {
   auto c = std::make_shared<Config>();
-  c->scoring = Take(ToScoring(proto, source));
-  auto setup = MakeRunSetup(proto, source, std::nullopt);
+  auto setup = ParseRunSetup(scoring.config_text, source);
   if (setup.ok()) {
     c->setup = std::move(*setup);
-  } else if (proto.search_size() > 0) {
+  } else if (!Take(SummariseConfig(scoring.config_text, source)).search.empty()) {
     Raise(setup.status());  // a search block that is wrong is wrong now
   } else {
     c->setup_error = setup.status();  // simulate only (as configs/paper-original.textproto)
   }
-  c->proto = std::move(proto);
+  c->scoring = std::move(scoring);
   c->source = std::move(source);
   return c;
 }
 
 std::shared_ptr<Config> LoadConfig(std::optional<std::string> path, std::optional<std::string> text) {
   if (path && text) throw py::value_error("load_config: give a path or text, not both");
-  if (text) return MakeConfig(Take(ParseConfigText(*text, "<text>")), "<text>");
-  if (!path || path->empty()) return MakeConfig(PaperConfig(), "configs/paper.textproto");
-  return MakeConfig(Take(LoadConfigFile(*path)), *path);
+  if (text) return MakeConfig(Take(ParseScoring(*text, "<text>")), "<text>");
+  std::string source;
+  Scoring scoring = Take(LoadScoring(path.value_or(""), &source));
+  return MakeConfig(std::move(scoring), std::move(source));
 }
 
 double AsDouble(py::handle value, const std::string& what) {
@@ -277,7 +274,7 @@ py::object Run(const Config& config, std::optional<uint64_t> seed, std::optional
                std::optional<std::string> output_dir, std::optional<std::string> run_id,
                std::optional<std::string> resume, bool force, bool quiet) {
   config.Setup();  // a config without a search block or with a bad optimiser says so here
-  const RunSetup setup = Take(MakeRunSetup(config.proto, config.source, seed));
+  const RunSetup setup = Take(ParseRunSetup(config.scoring.config_text, config.source, seed));
   const int n = ThreadCount(threads);
   TuningRunOptions options;
   if (run_id) {
@@ -368,11 +365,8 @@ PYBIND11_MODULE(_dptune, m) {
             for (dp::Objective o : c.scoring.objectives) names.emplace_back(dp::ToString(o));
             return names;
           }, "The cost's objectives (one, or several for a multi-objective run)")
-      .def_property_readonly("text", [](const Config& c) {
-            std::string text;
-            google::protobuf::TextFormat::PrintToString(c.proto, &text);
-            return text;
-          }, "The config in protobuf text format")
+      .def_property_readonly("text", [](const Config& c) { return c.scoring.config_text; },
+          "The config in protobuf text format")
       .def("__repr__", [](const Config& c) {
         std::string names;
         if (c.setup) {
