@@ -1,7 +1,6 @@
 #include "coordinator/tuning_run.hpp"
 
 #include <chrono>
-#include <cinttypes>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -691,22 +690,6 @@ Expected<TuningResult> ConcludeInterruptedRun(const RunSetup& setup, Evaluator& 
   result.elapsed_s = counters.elapsed_before;
   if (Status s = Conclude(*dir, setup, *started->optimizer, false, result); !s.ok()) return s;
   return result;
-}
-
-void ProgressPrinter::OnIteration(const IterationReport& r) {
-  if (quiet_ || r.finished) return;
-  std::string gains;
-  for (size_t i = 0; i < r.best_position.size() && r.names != nullptr; ++i) {
-    char item[64];
-    std::snprintf(item, sizeof item, "%s%s=%.6g", i ? " " : "", (*r.names)[i].c_str(),
-                  r.best_position[i]);
-    gains += item;
-  }
-  std::fprintf(stderr,
-               "iter %4d/%d  best %.8g  [%s]  candidates %" PRId64 "  episodes %" PRId64
-               " (%" PRId64 " from the cache)  simulated %.0f/s  %.2f s\n",
-               r.iteration, r.max_iterations, r.best_cost, gains.c_str(), r.evaluations,
-               r.episodes, r.cache_hits, r.simulated_per_s, r.elapsed_s);
 }
 
 }  // namespace dptune

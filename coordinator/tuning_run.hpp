@@ -149,16 +149,6 @@ Expected<TuningResult> RunTuning(const RunSetup& setup, Evaluator& evaluator,
 Expected<TuningResult> ConcludeInterruptedRun(const RunSetup& setup, Evaluator& evaluator,
                                               const TuningRunOptions& options);
 
-/// Prints a progress line per iteration to stderr (plain lines; quiet prints nothing).
-class ProgressPrinter final : public RunObserver {
- public:
-  explicit ProgressPrinter(bool quiet) : quiet_(quiet) {}
-  void OnIteration(const IterationReport& report) override;
-
- private:
-  bool quiet_;
-};
-
 /// Observers in sequence.
 class ObserverList final : public RunObserver {
  public:

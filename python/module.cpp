@@ -24,6 +24,7 @@
 #include "config/run_setup.hpp"
 #include "coordinator/gain_sets.hpp"
 #include "coordinator/local_evaluator.hpp"
+#include "coordinator/progress.hpp"
 #include "coordinator/scoring.hpp"
 #include "coordinator/tuning_run.hpp"
 #include "report/run_report.hpp"
@@ -298,7 +299,12 @@ py::object Run(const Config& config, std::optional<uint64_t> seed, std::optional
                             "\", or overwrite it with force=True");
     }
   }
-  ProgressPrinter progress(quiet);
+  // The command's progress: in a notebook or a pipe (stderr not a terminal) a plain line for the
+  // first iteration, then one every 5 s with the ETA; on a terminal one live line.
+  TerminalProgressOptions progress_options;
+  progress_options.quiet = quiet;
+  progress_options.workers = n;
+  TerminalProgress progress(progress_options);
   InterruptObserver observer(&progress);
   options.stop_requested = &observer.stop();
   std::optional<Expected<TuningResult>> run;
@@ -308,6 +314,7 @@ py::object Run(const Config& config, std::optional<uint64_t> seed, std::optional
     py::gil_scoped_release release;
     LocalEvaluator evaluator(setup.ScenarioEpisodes(), setup.names, n);
     run = RunTuning(setup, evaluator, options, &observer);
+    progress.Finish();
     if (run->ok()) report_status = report::WriteReport(options.output_dir);
   }
   const TuningResult result = Take(std::move(*run));
