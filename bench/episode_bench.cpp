@@ -89,6 +89,21 @@ void BM_SeaStatesSea3(benchmark::State& state) { RunCase(state, SeaStatesCase("s
 BENCHMARK(BM_SeaStatesSea3)->Unit(benchmark::kMicrosecond);
 void BM_SeaStatesSea4(benchmark::State& state) { RunCase(state, SeaStatesCase("sea4", false)); }
 BENCHMARK(BM_SeaStatesSea4)->Unit(benchmark::kMicrosecond);
+// The sea4 case at the integrator defaults (I control, atol 1e-9), as the config had it before
+// it took PI control at atol 1e-7 (docs/sea-states.md, "Step control").
+dptune::sim::EpisodeSpec AtTheDefaults(dptune::sim::EpisodeSpec spec) {
+  spec.integrator.step_control = dptune::sim::StepControl::kIntegral;
+  spec.integrator.atol = 1e-9;
+  return spec;
+}
+void BM_SeaStatesSea4Defaults(benchmark::State& state) {
+  RunCase(state, AtTheDefaults(SeaStatesCase("sea4", false)));
+}
+BENCHMARK(BM_SeaStatesSea4Defaults)->Unit(benchmark::kMicrosecond);
+void BM_SeaStatesCalmDefaults(benchmark::State& state) {
+  RunCase(state, AtTheDefaults(SeaStatesCase("calm", false)));
+}
+BENCHMARK(BM_SeaStatesCalmDefaults)->Unit(benchmark::kMicrosecond);
 void BM_SeaStatesSea4Direct(benchmark::State& state) {
   RunCase(state, SeaStatesCase("sea4", true));
 }

@@ -426,6 +426,13 @@ Status ConvertConstraints(const pb::RunConfig& config, const Checker& check,
 Status ConvertIntegrator(const pb::Integrator& in, double t_final, const Checker& check,
                          sim::IntegratorParams& out) {
   if (in.kind() == pb::RK4) out.kind = sim::IntegratorKind::kRk4;
+  if (in.step_control() == pb::PI_CONTROL) {
+    if (out.kind == sim::IntegratorKind::kRk4) {
+      return check.Fail("integrator.step_control", "PI_CONTROL",
+                        "only for kind DORMAND_PRINCE (RK4 takes fixed steps of dt)");
+    }
+    out.step_control = sim::StepControl::kProportionalIntegral;
+  }
   if (in.has_rtol()) {
     if (!std::isfinite(in.rtol()) || !(in.rtol() > 0.0) || !(in.rtol() < 1.0)) {
       return check.Fail("integrator.rtol", ExactNumber(in.rtol()), "must be > 0 and < 1");

@@ -164,6 +164,7 @@ nlohmann::json SummaryToJson(const EpisodeSummary& summary) {
   j["integrator"] = {{"kind", sim::ToString(spec.integrator.kind)},
                      {"rtol", spec.integrator.rtol},
                      {"atol", spec.integrator.atol},
+                     {"step_control", sim::ToString(spec.integrator.step_control)},
                      {"dt", spec.integrator.dt}};
   return j;
 }

@@ -49,6 +49,7 @@ TEST(ConfigTest, PaperConfigGivesThePaperSetUp) {
   EXPECT_EQ(spec->scenario.t_final_s, 1500.0);
   EXPECT_EQ(spec->integrator.rtol, 1e-6);
   EXPECT_EQ(spec->integrator.atol, 1e-9);
+  EXPECT_EQ(spec->integrator.step_control, sim::StepControl::kIntegral) << "ode45's, by default";
   auto space = ToSearchSpace(config, "paper");
   ASSERT_TRUE(space.ok());
   ASSERT_EQ(space->size(), 3u);
@@ -195,6 +196,24 @@ TEST(ConfigTest, StepRules) {
               HasSubstr("integrator.max_steps = 0: must be in 1 .. 100000000"));
   EXPECT_THAT(EpisodeError("integrator { divergence_bound: 0 }"),
               HasSubstr("integrator.divergence_bound = 0: must be > 0"));
+  EXPECT_THAT(EpisodeError("integrator { kind: RK4 step_control: PI_CONTROL }"),
+              HasSubstr("integrator.step_control = PI_CONTROL: only for kind DORMAND_PRINCE"));
+  EXPECT_THAT(EpisodeError("integrator { step_control: 9 }"),
+              HasSubstr("integrator.step_control = 9: not a value of StepControl"));
+}
+
+TEST(ConfigTest, StepControlIsReadForDormandPrince) {
+  for (const auto& [text, control] :
+       {std::pair{"", sim::StepControl::kIntegral},
+        std::pair{"integrator { step_control: I_CONTROL }", sim::StepControl::kIntegral},
+        std::pair{"integrator { step_control: PI_CONTROL }",
+                  sim::StepControl::kProportionalIntegral}}) {
+    auto config = ParseConfigText(text, "t.textproto");
+    ASSERT_TRUE(config.ok()) << config.status().message();
+    auto spec = ToEpisodeSpec(*config, "t.textproto");
+    ASSERT_TRUE(spec.ok()) << spec.status().message();
+    EXPECT_EQ(spec->integrator.step_control, control) << text;
+  }
 }
 
 TEST(ConfigTest, DisturbancePhaseRules) {

@@ -20,6 +20,10 @@ const char* ToString(IntegratorKind kind) {
   return "?";
 }
 
+const char* ToString(StepControl control) {
+  return control == StepControl::kProportionalIntegral ? "PI" : "I";
+}
+
 std::array<std::vector<double>, 3> Positions(const Trajectory& trajectory) {
   std::array<std::vector<double>, 3> q;
   for (int axis = 0; axis < 3; ++axis) {

@@ -23,8 +23,13 @@ const char* ToString(IntegratorKind kind);
 /// of one core. More would let one config keep a machine busy for days.
 inline constexpr int64_t kMaxIntegratorSteps = 100'000'000;
 
+/// How Dormand-Prince follows its error estimate (AdaptiveOptions::pi_beta).
+enum class StepControl { kIntegral, kProportionalIntegral };
+const char* ToString(StepControl control);  ///< "I", "PI"
+
 struct IntegratorParams {
   IntegratorKind kind = IntegratorKind::kDormandPrince;
+  StepControl step_control = StepControl::kIntegral;  ///< Dormand-Prince only
   double rtol = 1e-6;
   double atol = 1e-9;
   double dt = 0.01;          ///< RK4 step [s]

@@ -235,6 +235,7 @@ EpisodeResult RunWithLayout(const EpisodeSpec& spec, const EpisodeOptions& optio
   AdaptiveOptions adaptive;
   adaptive.rtol = ip.rtol;
   adaptive.atol = ip.atol;
+  if (ip.step_control == StepControl::kProportionalIntegral) adaptive.pi_beta = kPiBeta;
   adaptive.max_step = ip.max_step_s > 0.0 ? ip.max_step_s : spec.scenario.t_final_s / 10.0;
   AdaptiveDriver<N> driver(adaptive);
   return Integrate(spec, options, driver);

@@ -95,13 +95,21 @@ struct AdaptiveOptions {
   double atol = 1e-9;
   double max_step = std::numeric_limits<double>::infinity();
   double initial_step = 0.0;  ///< 0 = automatic (Hairer, Norsett & Wanner's starting step)
+  /// 0: I control, the step factor 0.9 err^(-1/5) (MATLAB's ode45, SciPy's RK45). > 0: PI control
+  /// (Gustafsson 1991), 0.9 err^(-(1/5 - 0.75 beta)) err_prev^beta after an accepted step, with
+  /// err_prev the previous accepted step's error (at least 1e-4); kPiBeta is Hairer's DOPRI5 value.
+  double pi_beta = 0.0;
 };
+
+/// The PI controller's beta of Hairer & Wanner's DOPRI5 (Solving ODEs I, section II.4).
+inline constexpr double kPiBeta = 0.04;
 
 enum class StepOutcome { kAccepted, kStepSizeUnderflow };
 
 /// Error-controlled driver for DormandPrince45Stepper: RMS error norm with weights
-/// atol + rtol*max(|x_old|, |x_new|), step factor 0.9 * err^(-1/5) within [0.2, 10], and no
-/// growth right after a rejection.
+/// atol + rtol*max(|x_old|, |x_new|), step factor 0.9 * err^(-1/5) (or the PI factor, see
+/// AdaptiveOptions::pi_beta) within [0.2, 10], and no growth right after a rejection. A rejected
+/// step is retried at h * max(0.2, 0.9 err^(-1/5)) under either control.
 template <int N>
 class AdaptiveDriver {
  public:
@@ -115,6 +123,7 @@ class AdaptiveDriver {
   void Start(System& sys, double t0, const Vector& x0) {
     t_ = t_prev_ = t0;
     x_ = x0;
+    err_prev_ = kErrPrevFloor;  // the error history is of the right-hand side before
     sys(t_, x_, f_);
     ++rhs_evaluations_;
     if (h_ <= 0.0) h_ = options_.initial_step > 0.0 ? options_.initial_step : InitialStep(sys);
@@ -138,7 +147,13 @@ class AdaptiveDriver {
       rhs_evaluations_ += 6;
       const double err = ErrorNorm();
       if (err <= 1.0) {
-        double factor = err == 0.0 ? 10.0 : 0.9 * std::pow(err, -0.2);
+        double factor = 10.0;
+        if (err > 0.0) {
+          factor = options_.pi_beta > 0.0 ? 0.9 * std::pow(err, -(0.2 - 0.75 * options_.pi_beta)) *
+                                                std::pow(err_prev_, options_.pi_beta)
+                                          : 0.9 * std::pow(err, -0.2);
+        }
+        err_prev_ = std::max(err, kErrPrevFloor);
         factor = std::clamp(factor, 0.2, rejected ? 1.0 : 10.0);
         t_prev_ = t_;
         t_ = last ? t_limit : t_ + h;
@@ -197,9 +212,11 @@ class AdaptiveDriver {
     return std::min({100.0 * h0, h1, options_.max_step});
   }
 
+  static constexpr double kErrPrevFloor = 1e-4;  // Hairer's DOPRI5: facold >= 1e-4
+
   AdaptiveOptions options_;
   DormandPrince45Stepper<N> stepper_;
-  double t_ = 0.0, t_prev_ = 0.0, h_ = 0.0, last_h_ = 0.0;
+  double t_ = 0.0, t_prev_ = 0.0, h_ = 0.0, last_h_ = 0.0, err_prev_ = kErrPrevFloor;
   Vector x_, f_, x_new_, f_new_, error_;
   int64_t rhs_evaluations_ = 0, accepted_ = 0, rejected_ = 0;
 };

@@ -57,14 +57,15 @@ TEST(IntegratorsTest, Rk4LandsOnLimit) {
 // Dormand-Prince meets its tolerance: the global error over 10 s (about 3 oscillations) stays
 // within a small multiple of the requested local tolerance (global error accumulates over the
 // steps, so 20x the tolerance is the bound; ode45-style codes typically land within 1-10x), and a
-// tighter tolerance gives a smaller error.
-TEST(IntegratorsTest, DormandPrinceMeetsTolerance) {
+// tighter tolerance gives a smaller error. With I control (pi_beta 0) or PI control.
+void ExpectDormandPrinceMeetsTolerance(double pi_beta) {
   double previous_error = 1.0;
   for (double rtol : {1e-4, 1e-6, 1e-8, 1e-10}) {
     Linear sys;
     AdaptiveOptions options;
     options.rtol = rtol;
     options.atol = rtol * 1e-3;
+    options.pi_beta = pi_beta;
     AdaptiveDriver<2> driver(options);
     driver.Start(sys, 0.0, V2(1.0, 0.0));
     double worst = 0.0;
@@ -78,6 +79,33 @@ TEST(IntegratorsTest, DormandPrinceMeetsTolerance) {
     previous_error = worst;
     EXPECT_EQ(sys.evaluations, driver.rhs_evaluations());
   }
+}
+
+TEST(IntegratorsTest, DormandPrinceMeetsTolerance) { ExpectDormandPrinceMeetsTolerance(0.0); }
+
+TEST(IntegratorsTest, DormandPrinceWithPiControlMeetsTolerance) {
+  ExpectDormandPrinceMeetsTolerance(kPiBeta);
+}
+
+// Where the step size is limited by stability, not accuracy (x' = -200 x long after the
+// transient: Dormand-Prince's stability bound is h ~ 3.3 / 200), the I control's steps grow past
+// the bound and are rejected over and over; PI control damps that. Measured: 198 rejected steps
+// with I control, 2 with PI.
+TEST(IntegratorsTest, PiControlRejectsFewerStabilityLimitedSteps) {
+  using V1 = Eigen::Matrix<double, 1, 1>;
+  auto decay = [](double, const V1& x, V1& dxdt) { dxdt = -200.0 * x; };
+  auto rejected = [&](double beta) {
+    AdaptiveOptions options;
+    options.rtol = 1e-6;
+    options.atol = 1e-9;
+    options.pi_beta = beta;
+    AdaptiveDriver<1> driver(options);
+    driver.Start(decay, 0.0, V1(1.0));
+    while (driver.t() < 20.0) EXPECT_EQ(driver.Step(decay, 20.0), StepOutcome::kAccepted);
+    return driver.rejected_steps();
+  };
+  const int64_t i = rejected(0.0), pi = rejected(kPiBeta);
+  EXPECT_LT(pi * 4, i);
 }
 
 // Dense output between steps is 4th-order accurate: at rtol 1e-9 the interpolated values inside
