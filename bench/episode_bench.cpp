@@ -89,21 +89,20 @@ void BM_SeaStatesSea3(benchmark::State& state) { RunCase(state, SeaStatesCase("s
 BENCHMARK(BM_SeaStatesSea3)->Unit(benchmark::kMicrosecond);
 void BM_SeaStatesSea4(benchmark::State& state) { RunCase(state, SeaStatesCase("sea4", false)); }
 BENCHMARK(BM_SeaStatesSea4)->Unit(benchmark::kMicrosecond);
-// The sea4 case at the integrator defaults (I control, atol 1e-9), as the config had it before
-// it took PI control at atol 1e-7 (docs/sea-states.md, "Step control").
-dptune::sim::EpisodeSpec AtTheDefaults(dptune::sim::EpisodeSpec spec) {
-  spec.integrator.step_control = dptune::sim::StepControl::kIntegral;
-  spec.integrator.atol = 1e-9;
+// PI step control (integrator { step_control: PI_CONTROL }, docs/sea-states.md, "Step control"):
+// the paper's episode and the sea4 case with it, at the same tolerances.
+dptune::sim::EpisodeSpec WithPiControl(dptune::sim::EpisodeSpec spec) {
+  spec.integrator.step_control = dptune::sim::StepControl::kProportionalIntegral;
   return spec;
 }
-void BM_SeaStatesSea4Defaults(benchmark::State& state) {
-  RunCase(state, AtTheDefaults(SeaStatesCase("sea4", false)));
+void BM_PaperEpisodePiControl(benchmark::State& state) {
+  RunCase(state, WithPiControl(dptune::sim::EpisodeSpec{}));  // the paper's defaults but one
 }
-BENCHMARK(BM_SeaStatesSea4Defaults)->Unit(benchmark::kMicrosecond);
-void BM_SeaStatesCalmDefaults(benchmark::State& state) {
-  RunCase(state, AtTheDefaults(SeaStatesCase("calm", false)));
+BENCHMARK(BM_PaperEpisodePiControl)->Unit(benchmark::kMicrosecond);
+void BM_SeaStatesSea4PiControl(benchmark::State& state) {
+  RunCase(state, WithPiControl(SeaStatesCase("sea4", false)));
 }
-BENCHMARK(BM_SeaStatesCalmDefaults)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SeaStatesSea4PiControl)->Unit(benchmark::kMicrosecond);
 void BM_SeaStatesSea4Direct(benchmark::State& state) {
   RunCase(state, SeaStatesCase("sea4", true));
 }

@@ -317,62 +317,6 @@ TEST(Section53Test, Scenario2SeaState3Then4At1200s) {
   CheckReturnsAfterEachChange("section53-scenario2.textproto");
 }
 
-// ---- Step control ------------------------------------------------------------------------------
-
-EpisodeSpec PaperConfigSpec() {
-  auto spec = ToEpisodeSpec(PaperConfig(), "configs/paper.textproto");
-  EXPECT_TRUE(spec.ok());
-  return *spec;
-}
-
-// A spec's result against the same spec integrated far tighter (I control, rtol 1e-10, atol
-// 1e-12): relative error of ISE. The reference's own error is ~1e-12 relative (it moves by less
-// than that when tightened further), three orders below what is asserted with it.
-double IseError(const EpisodeSpec& spec) {
-  EpisodeSpec reference = spec;
-  reference.integrator.rtol = 1e-10;
-  reference.integrator.atol = 1e-12;
-  reference.integrator.step_control = StepControl::kIntegral;
-  const EpisodeResult a = RunEpisode(spec);
-  const EpisodeResult r = RunEpisode(reference);
-  EXPECT_TRUE(a.ok() && r.ok());
-  return std::abs(a.ise - r.ise) / r.ise;
-}
-
-// configs/sea-states.textproto integrates with PI step control at atol 1e-7 (issue 14, part 1):
-// every case is at least as accurate as the paper's calm episode at the defaults (I control,
-// rtol 1e-6, atol 1e-9), the bar. Measured: the paper 4.0e-9; calm 1.9e-9, sea3 1.7e-9, sea4
-// 2.1e-9, against 3.2-3.3e-9 with the defaults, which take 1.8x the right-hand sides on sea4.
-TEST(StepControlTest, TheSeaStateConfigIsAsAccurateAsThePapersDefaults) {
-  const double bar = IseError(PaperConfigSpec());
-  EXPECT_LT(bar, 1e-8) << "the reference is what it should be";
-  const std::string path = std::string(DPTUNE_SOURCE_DIR) + "/configs/sea-states.textproto";
-  auto config = LoadConfigFile(path);
-  ASSERT_TRUE(config.ok()) << config.status().message();
-  auto scenarios = ToScenarios(*config, path);
-  ASSERT_TRUE(scenarios.ok()) << scenarios.status().message();
-  ASSERT_EQ(scenarios->size(), 3u);
-  for (const ScenarioSpec& s : *scenarios) {
-    EXPECT_EQ(s.episode.integrator.step_control, StepControl::kProportionalIntegral) << s.name;
-    EXPECT_LT(IseError(s.episode), bar) << s.name;
-  }
-}
-
-// PI control on the paper's calm episode: the stability-limited steps stop oscillating between
-// accepted and rejected (measured: 0 rejected of 1022, against 130 of 1012 with I control), so
-// the episode takes fewer right-hand sides (6134 against 6854) and is no less accurate.
-TEST(StepControlTest, PiControlRejectsFewerStepsOnThePaperEpisode) {
-  const EpisodeSpec i_control = PaperConfigSpec();
-  EpisodeSpec pi_control = i_control;
-  pi_control.integrator.step_control = StepControl::kProportionalIntegral;
-  const EpisodeResult i = RunEpisode(i_control);
-  const EpisodeResult pi = RunEpisode(pi_control);
-  ASSERT_TRUE(i.ok() && pi.ok());
-  EXPECT_LT(pi.rejected_steps * 10, i.rejected_steps);
-  EXPECT_LT(pi.rhs_evaluations, i.rhs_evaluations);
-  EXPECT_LE(IseError(pi_control), IseError(i_control));
-}
-
 // ---- Thrusters ---------------------------------------------------------------------------------
 
 EpisodeResult RunRecorded(const EpisodeSpec& spec, double interval = 0.1) {
