@@ -7,8 +7,8 @@
 #include <google/protobuf/text_format.h>
 #include <google/protobuf/util/message_differencer.h>
 
+#include "common/field_error.hpp"  // AppendExactNumber
 #include "config/config_proto.hpp"
-
 
 namespace dptune {
 

@@ -10,7 +10,6 @@
 #include <string_view>
 #include <vector>
 
-#include "common/field_error.hpp"  // AppendExactNumber
 #include "config/config.hpp"
 #include "config/objective.hpp"
 #include "coordinator/pso/islands.hpp"
