@@ -861,16 +861,6 @@ Status ValidateGains(const sim::ControllerParams& controller, const std::string&
   return Status::Ok();
 }
 
-sim::CostIntegral CostBoundIntegral(const pb::RunConfig& config) {
-  if (config.cost().objectives_size() == 0) return sim::CostIntegral::kSquaredError;
-  switch (config.cost().objectives(0)) {
-    case pb::IAE: return sim::CostIntegral::kAbsoluteError;
-    case pb::ITAE: return sim::CostIntegral::kTimeAbsoluteError;
-    case pb::EFFORT: return sim::CostIntegral::kControlEffort;
-    default: return sim::CostIntegral::kSquaredError;
-  }
-}
-
 Expected<std::vector<SearchParameter>> ToSearchSpace(const pb::RunConfig& config,
                                                      const std::string& source) {
   const Checker check(source);

@@ -45,10 +45,6 @@ Expected<std::vector<ScenarioSpec>> ToScenarios(const pb::RunConfig& config,
 /// state, vessel.particulars given, or the paper's M and D). ToScenarios logs it.
 std::string ParticularsWarning(const pb::RunConfig& config, const std::string& source);
 
-/// The integral an episode's cost bound applies to (exact pruning): the first of cost.objectives,
-/// ISE when it is empty. Precondition: CheckConfigValues passed.
-sim::CostIntegral CostBoundIntegral(const pb::RunConfig& config);
-
 /// Converts and validates the search space against the controller's needs.
 Expected<std::vector<SearchParameter>> ToSearchSpace(const pb::RunConfig& config,
                                                      const std::string& source);
