@@ -154,6 +154,8 @@ std::string DdsStats::ToJson() const {
   j["workers_lost"] = workers_lost;
   j["worker_status_dropped"] = worker_status_dropped;
   j["mean_job_ms"] = mean_job_s * 1e3;
+  j["job_time_dispersion"] = job_time_dispersion;
+  j["one_round_dispatches"] = s.one_round_dispatches;
   j["dropped_total"] = s.dropped_total();
   j["dropped"] = nlohmann::json::object();
   for (const auto& [reason, count] : s.dropped) j["dropped"][reason] = count;
@@ -553,6 +555,7 @@ DdsStats DdsEvaluator::stats() const {
   s.workers_lost = impl_->workers_lost;
   s.worker_status_dropped = impl_->worker_status_dropped;
   s.mean_job_s = impl_->scheduler.mean_job_seconds();
+  s.job_time_dispersion = impl_->scheduler.job_time_dispersion();
   return s;
 }
 

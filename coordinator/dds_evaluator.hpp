@@ -60,6 +60,7 @@ struct DdsStats {
   int64_t workers_lost = 0;      ///< workers lost with work in hand, or without leaving first
   int64_t worker_status_dropped = 0;  ///< WorkerStatus samples its codec refused
   double mean_job_s = 0;         ///< the running mean of a job's time on its worker
+  double job_time_dispersion = 0;  ///< its running mean absolute deviation / the mean
 
   /// As JSON text (docs/dds.md, "Counters", has every key and the invariants between them).
   std::string ToJson() const;

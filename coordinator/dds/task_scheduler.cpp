@@ -40,6 +40,15 @@ Status TaskScheduler::Options::Validate() const {
       !s.ok()) {
     return s;
   }
+  if (!(uniform_dispersion >= 0)) {
+    return InvalidArgument("uniform dispersion: must be >= 0, is " + std::to_string(uniform_dispersion));
+  }
+  if (Status s = CheckFieldAtLeast("min dispersion samples", min_dispersion_samples, 1); !s.ok()) {
+    return s;
+  }
+  if (Status s = CheckFieldAtLeast("max round time [ns]", max_round_time.count(), 0); !s.ok()) {
+    return s;
+  }
   return CheckFieldAtLeast("max tasks per worker", max_tasks_per_worker, 1);
 }
 
@@ -126,6 +135,17 @@ uint32_t TaskScheduler::ThreadsNeeded(size_t queued, uint32_t available) const {
   const double share = std::chrono::duration<double>(options_.min_share_time).count();
   const double needed = std::ceil(static_cast<double>(queued) * mean_job_s_ / share);
   return static_cast<uint32_t>(std::clamp<double>(needed, 1.0, available));
+}
+
+bool TaskScheduler::JobsUniform() const {
+  return job_samples_ >= options_.min_dispersion_samples && mean_job_s_ > 0 &&
+         dev_job_s_ <= options_.uniform_dispersion * mean_job_s_;
+}
+
+bool TaskScheduler::OneRound(size_t queued, uint32_t threads) const {
+  if (!JobsUniform() || threads == 0) return false;
+  const double per_thread = static_cast<double>(CeilDiv(queued, threads)) * mean_job_s_;
+  return per_thread <= std::chrono::duration<double>(options_.max_round_time).count();
 }
 
 // ---- generations ----
@@ -216,11 +236,20 @@ size_t TaskScheduler::Dispatch(TimePoint now, const Send& send) {
     picked_threads += w.threads;
   }
   const size_t queued = queue_.size();
+  // Uniform, cheap work goes out in one round: each worker its whole share, as few Tasks as
+  // max_batch allows; otherwise in batches that follow the answers.
+  const bool one_round = OneRound(queued, picked_threads);
   for (Pick& p : picks) {
     const Worker& w = workers_.at(p.id);
-    p.allowance = std::min(p.allowance, std::max<size_t>(1, CeilDiv(queued * w.threads,
-                                                                    std::max(picked_threads, 1u))));
+    const size_t share = std::max<size_t>(1, CeilDiv(queued * w.threads, std::max(picked_threads, 1u)));
+    if (one_round) {
+      const size_t cap = std::min<size_t>(
+          w.slots, options_.max_batch * static_cast<size_t>(options_.max_tasks_per_worker));
+      p.allowance = std::max(p.allowance, std::min(share, cap > w.jobs_in_flight ? cap - w.jobs_in_flight : 0));
+    }
+    p.allowance = std::min(p.allowance, share);
   }
+  const int64_t batches_before = stats_.batches_issued;
   // Round by round, one task per picked worker, so that a short queue spreads over them.
   bool progress = true;
   while (!queue_.empty() && progress) {
@@ -229,7 +258,7 @@ size_t TaskScheduler::Dispatch(TimePoint now, const Send& send) {
       if (queue_.empty()) break;
       Worker& w = workers_.at(p.id);
       if (p.allowance == 0 || w.tasks_open >= options_.max_tasks_per_worker) continue;
-      const size_t k = std::min(BatchSize(w.threads), p.allowance);
+      const size_t k = std::min(one_round ? options_.max_batch : BatchSize(w.threads), p.allowance);
       messages::TaskMessage m;
       m.run_id = identity_.run_id;
       m.worker_id = p.id;
@@ -292,6 +321,7 @@ size_t TaskScheduler::Dispatch(TimePoint now, const Send& send) {
       progress = true;
     }
   }
+  if (one_round && stats_.batches_issued > batches_before) ++stats_.one_round_dispatches;
   return sent;
 }
 
@@ -418,6 +448,13 @@ std::vector<Drop> TaskScheduler::OnResult(const messages::ResultMessage& r, Time
     // A job takes at least the 1 us the worker's clock resolves (a zero-cost fake episode
     // reports 0): the mean never decays to "unknown".
     const double elapsed = std::max(static_cast<double>(e.elapsed_us), 1.0) * 1e-6;
+    // The deviation from the mean so far, averaged over the first answers, then a slower running
+    // mean than the job time's own (a dispersion needs more samples to mean anything).
+    ++job_samples_;
+    if (job_samples_ > 1) {
+      const double w = std::max(0.05, 1.0 / static_cast<double>(job_samples_ - 1));
+      dev_job_s_ = (1 - w) * dev_job_s_ + w * std::abs(elapsed - mean_job_s_);
+    }
     mean_job_s_ = mean_job_s_ == 0 ? elapsed : 0.8 * mean_job_s_ + 0.2 * elapsed;
     slowest_job_s_ = std::max(slowest_job_s_, elapsed);
     EpisodeOutcome& c = j->result;

@@ -47,6 +47,7 @@ struct JobSpec {
 ///   answered == results_accepted + duplicates + late + error_answers + dropped_total()
 struct SchedulerStats {
   int64_t batches_issued = 0;     ///< Task messages written
+  int64_t one_round_dispatches = 0;  ///< dispatches that sent each worker its whole share at once
   int64_t tasks_issued = 0;       ///< job attempts written (re-issues included)
   int64_t first_issues = 0;       ///< jobs written for the first time
   int64_t reissued_lost = 0;      ///< re-issues because the worker was lost
@@ -107,6 +108,16 @@ class TaskScheduler {
     /// A worker thread that gets work gets at least this much of it (docs/dds.md, "Batching"):
     /// cheap work goes to as few workers as it keeps busy.
     std::chrono::nanoseconds min_share_time = std::chrono::milliseconds(2);
+    /// Jobs count as uniform when the running mean absolute deviation of their wall time is at
+    /// most this fraction of the mean (after min_dispersion_samples answers). Wall times of
+    /// different workers are in the same statistics, so workers of unequal speed are not uniform.
+    double uniform_dispersion = 0.25;
+    int min_dispersion_samples = 16;
+    /// A generation of uniform jobs whose share per worker thread is at most this much work goes
+    /// out in one round (each worker its share, in as few Tasks as max_batch allows) instead of
+    /// batches that follow the answers: nothing is left to balance, and every message saved is a
+    /// round of wake-ups on both sides (docs/dds.md, "Batching").
+    std::chrono::nanoseconds max_round_time = std::chrono::milliseconds(50);
     size_t max_batch = 64;
     /// Open tasks per worker at most (the Task writer's history depth must be at least this).
     int max_tasks_per_worker = 16;
@@ -158,6 +169,16 @@ class TaskScheduler {
   const SchedulerStats& stats() const { return stats_; }
   /// The running mean of a job's wall time on its worker (0 before the first result).
   double mean_job_seconds() const { return mean_job_s_; }
+  /// The running mean absolute deviation of a job's wall time over its mean (0 before the second
+  /// answer).
+  double job_time_dispersion() const {
+    return mean_job_s_ > 0 ? dev_job_s_ / mean_job_s_ : 0.0;
+  }
+  /// The jobs seen so far take nearly the same time (Options::uniform_dispersion).
+  bool JobsUniform() const;
+  /// Whether `queued` jobs over workers of `threads` threads in all go out in one round
+  /// (Options::max_round_time).
+  bool OneRound(size_t queued, uint32_t threads) const;
 
   // The batching rule (docs/dds.md, "Batching"), from the mean job time seen so far; public for
   // tests and the table in the docs.
@@ -223,6 +244,8 @@ class TaskScheduler {
   std::optional<Status> failure_;
   double mean_job_s_ = 0;
   double slowest_job_s_ = 0;
+  double dev_job_s_ = 0;
+  int64_t job_samples_ = 0;
   SchedulerStats stats_;
 };
 

@@ -136,6 +136,12 @@ TEST_F(DdsServiceTest, PaperRunOnThreeWorkersMatchesInProcessBitForBit) {
   ASSERT_FALSE(stats.is_discarded());
   EXPECT_EQ(stats["dropped_total"], 0);
   EXPECT_EQ(stats["workers_seen"], 3);
+  // The batching rule's view of the episodes (whether it used one round depends on how evenly
+  // this machine ran them, so only the keys' sense is asserted).
+  EXPECT_GE(stats["job_time_dispersion"].get<double>(), 0.0) << stats.dump();
+  EXPECT_GE(stats["one_round_dispatches"].get<int64_t>(), 0) << stats.dump();
+  EXPECT_LE(stats["one_round_dispatches"].get<int64_t>(), stats["batches_issued"].get<int64_t>())
+      << stats.dump();
   // `dptune best --dir` reads the finished run's best.json.
   const CliResult best = RunDptune("best --json --dir " + out);
   ASSERT_EQ(best.exit_code, 0) << best.err;

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <map>
 #include <set>
@@ -248,6 +249,118 @@ TEST(TaskSchedulerTest, CheapWorkGoesToFewWorkersExpensiveWorkToAll) {
     EXPECT_EQ(Costs(h.scheduler.TakeResults()), Expected(2000)) << elapsed_us;
     CheckInvariants(h.scheduler);
   }
+}
+
+/// Runs a generation of n jobs to completion, each task answered with elapsed_us(worker, n-th
+/// answer): what the scheduler learns the job times from.
+template <typename ElapsedUs>
+void LearnFrom(Harness& h, size_t n, ElapsedUs elapsed_us) {
+  h.Start(n);
+  int answers = 0;
+  for (int round = 0; round < 1000 && !h.scheduler.GenerationDone(); ++round) {
+    h.Dispatch(kT0);
+    const std::vector<TaskMessage> out = std::move(h.sent);
+    h.sent.clear();
+    for (const TaskMessage& m : out) {
+      (void)h.scheduler.OnResult(Answer(m, h.base, elapsed_us(m.worker_id, answers++)), kT0);
+    }
+  }
+  ASSERT_TRUE(h.scheduler.GenerationDone());
+  (void)h.scheduler.TakeResults();
+}
+
+TEST(TaskSchedulerTest, UniformCheapGenerationsGoOutInOneRound) {
+  // The paper's problem on `run -w 2`: 30 jobs of 0.5 ms that all take the same time. Each worker
+  // gets its whole share (15 jobs, 7.5 ms) in one Task: nothing is left to balance, and the
+  // batches that follow the answers (6 to a Task, 12 in hand) would cost 3 more round trips.
+  Harness h;
+  h.scheduler.SetWorker("a", 1, 1024);
+  h.scheduler.SetWorker("b", 1, 1024);
+  LearnFrom(h, 30, [](const std::string&, int) { return 500; });
+  EXPECT_TRUE(h.scheduler.JobsUniform());
+  EXPECT_DOUBLE_EQ(h.scheduler.job_time_dispersion(), 0.0);
+  const int64_t rounds_before = h.scheduler.stats().one_round_dispatches;
+  h.Start(30);
+  ASSERT_EQ(h.Dispatch(kT0), 2u);
+  EXPECT_EQ(h.SentTo("a").at(0).jobs.size(), 15u);
+  EXPECT_EQ(h.SentTo("b").at(0).jobs.size(), 15u);
+  EXPECT_EQ(h.scheduler.queued(), 0u);
+  EXPECT_EQ(h.scheduler.stats().one_round_dispatches, rounds_before + 1);
+  h.RunToCompletion(kT0);
+  EXPECT_EQ(Costs(h.scheduler.TakeResults()), Expected(30));
+  CheckInvariants(h.scheduler);
+
+  // A share above max_batch goes in several full Tasks, all at once; the worker's slots bound it.
+  Harness big;
+  big.scheduler.SetWorker("a", 8, 100);
+  LearnFrom(big, 40, [](const std::string&, int) { return 500; });
+  big.Start(150);  // 75 ms of work on 8 threads: 9.4 ms each
+  big.Dispatch(kT0);
+  ASSERT_EQ(big.sent.size(), 2u);
+  EXPECT_EQ(big.sent[0].jobs.size(), messages::kMaxBatch);
+  EXPECT_EQ(big.sent[1].jobs.size(), 100u - messages::kMaxBatch);
+  EXPECT_EQ(big.scheduler.queued(), 50u);
+  big.RunToCompletion(kT0);
+  EXPECT_EQ(Costs(big.scheduler.TakeResults()), Expected(150));
+  CheckInvariants(big.scheduler);
+}
+
+TEST(TaskSchedulerTest, JobsOfUnequalCostKeepBatchesThatFollowTheAnswers) {
+  struct Case {
+    const char* what;
+    std::function<uint64_t(const std::string&, int)> elapsed_us;
+  };
+  const std::vector<Case> cases = {
+      // Pruned episodes beside full ones: 0.2 and 0.8 ms in turn (dispersion 0.6).
+      {"dispersed costs", [](const std::string&, int n) -> uint64_t { return n % 2 ? 800 : 200; }},
+      // One worker half as fast as the other: a split by threads would wait for it.
+      {"unequal workers", [](const std::string& w, int) -> uint64_t { return w == "a" ? 400 : 800; }},
+  };
+  for (const Case& c : cases) {
+    Harness h;
+    h.scheduler.SetWorker("a", 1, 1024);
+    h.scheduler.SetWorker("b", 1, 1024);
+    LearnFrom(h, 200, c.elapsed_us);
+    EXPECT_FALSE(h.scheduler.JobsUniform()) << c.what;
+    EXPECT_GT(h.scheduler.job_time_dispersion(), 0.25) << c.what;
+    const int64_t rounds_before = h.scheduler.stats().one_round_dispatches;
+    h.Start(30);
+    h.Dispatch(kT0);
+    for (const TaskMessage& m : h.sent) {
+      EXPECT_LE(m.jobs.size(), h.scheduler.BatchSize(1)) << c.what;
+    }
+    EXPECT_GT(h.scheduler.queued(), 0u) << c.what << ": some work waits for the first answers";
+    EXPECT_EQ(h.scheduler.stats().one_round_dispatches, rounds_before) << c.what;
+    h.RunToCompletion(kT0);
+    EXPECT_EQ(Costs(h.scheduler.TakeResults()), Expected(30)) << c.what;
+    CheckInvariants(h.scheduler);
+  }
+}
+
+TEST(TaskSchedulerTest, OneRoundNeedsEnoughAnswersAndShortShares) {
+  TaskScheduler::Options o = TestOptions();
+  // Too few answers to know the spread: batches as before.
+  Harness h;
+  h.scheduler.SetWorker("a", 1, 1024);
+  LearnFrom(h, o.min_dispersion_samples - 1, [](const std::string&, int) { return 500; });
+  EXPECT_FALSE(h.scheduler.JobsUniform());
+  EXPECT_FALSE(h.scheduler.OneRound(30, 2));
+  LearnFrom(h, 1, [](const std::string&, int) { return 500; });
+  EXPECT_TRUE(h.scheduler.JobsUniform());
+  EXPECT_TRUE(h.scheduler.OneRound(30, 2));    // 7.5 ms per thread
+  EXPECT_TRUE(h.scheduler.OneRound(200, 2));   // 50 ms: max_round_time
+  EXPECT_FALSE(h.scheduler.OneRound(202, 2));  // 50.5 ms
+  // Sea-state episodes of 20 ms, uniform: 30 of them on 2 threads are 300 ms each, too long to
+  // hand out at once (a worker lost would take that much with it): singles, two in hand.
+  Harness sea;
+  sea.scheduler.SetWorker("a", 1, 1024);
+  sea.scheduler.SetWorker("b", 1, 1024);
+  LearnFrom(sea, 40, [](const std::string&, int) { return 20000; });
+  EXPECT_TRUE(sea.scheduler.JobsUniform());
+  sea.Start(30);
+  sea.Dispatch(kT0);
+  EXPECT_EQ(sea.sent.size(), 4u);
+  for (const TaskMessage& m : sea.sent) EXPECT_EQ(m.jobs.size(), 1u);
 }
 
 TEST(TaskSchedulerTest, MaxBatchOneSendsSingles) {
@@ -568,6 +681,15 @@ TEST(TaskSchedulerTest, OptionsAreValidated) {
   o = {};
   o.max_batch = 65;
   EXPECT_THAT(o.Validate().message(), HasSubstr("max batch = 65: must be in [1, 64]"));
+  o = {};
+  o.uniform_dispersion = -0.1;
+  EXPECT_THAT(o.Validate().message(), HasSubstr("uniform dispersion"));
+  o = {};
+  o.min_dispersion_samples = 0;
+  EXPECT_THAT(o.Validate().message(), HasSubstr("min dispersion samples = 0"));
+  o = {};
+  o.max_round_time = -1ns;
+  EXPECT_THAT(o.Validate().message(), HasSubstr("max round time"));
   o = {};
   EXPECT_TRUE(o.Validate().ok());
 }
