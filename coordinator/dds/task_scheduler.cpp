@@ -237,11 +237,15 @@ size_t TaskScheduler::Dispatch(TimePoint now, const Send& send) {
   }
   const size_t queued = queue_.size();
   // Uniform, cheap work goes out in one round: each worker its whole share, as few Tasks as
-  // max_batch allows; otherwise in batches that follow the answers.
-  const bool one_round = OneRound(queued, picked_threads);
+  // max_batch allows; otherwise in batches that follow the answers. The share is of all the
+  // threads the queue needs, not only of those with room now: a worker that has room first does
+  // not take the others' part.
+  const uint32_t round_threads = std::max(ThreadsNeeded(queued, TotalThreads()), picked_threads);
+  const bool one_round = !picks.empty() && OneRound(queued, round_threads);
   for (Pick& p : picks) {
     const Worker& w = workers_.at(p.id);
-    const size_t share = std::max<size_t>(1, CeilDiv(queued * w.threads, std::max(picked_threads, 1u)));
+    const size_t share = std::max<size_t>(
+        1, CeilDiv(queued * w.threads, std::max(one_round ? round_threads : picked_threads, 1u)));
     if (one_round) {
       const size_t cap = std::min<size_t>(
           w.slots, options_.max_batch * static_cast<size_t>(options_.max_tasks_per_worker));

@@ -305,6 +305,52 @@ TEST(TaskSchedulerTest, UniformCheapGenerationsGoOutInOneRound) {
   CheckInvariants(big.scheduler);
 }
 
+TEST(TaskSchedulerTest, AWorkerWithRoomFirstTakesOnlyItsShareOfARound) {
+  // 30 uniform jobs of 4 ms on two 1-thread workers: 60 ms per thread, so the generation starts
+  // with singles, two in hand. Once the queue is short enough for one round, the worker that
+  // answers first gets half of it, not all: the other one's part waits for it.
+  Harness h;
+  h.scheduler.SetWorker("a", 1, 1024);
+  h.scheduler.SetWorker("b", 1, 1024);
+  LearnFrom(h, 40, [](const std::string&, int) { return 4000; });
+  h.Start(30);
+  h.Dispatch(kT0);
+  ASSERT_EQ(h.sent.size(), 4u);
+  std::vector<TaskMessage> b_tasks = h.SentTo("b");  // b holds these to the end
+  std::vector<TaskMessage> a_tasks = h.SentTo("a");
+  h.sent.clear();
+  while (h.scheduler.queued() > 2 * 12) {  // a answers until 12 jobs each are 48 ms
+    ASSERT_FALSE(a_tasks.empty());
+    (void)h.scheduler.OnResult(Answer(a_tasks.front(), h.base, 4000), kT0);
+    a_tasks.erase(a_tasks.begin());
+    h.Dispatch(kT0);
+    for (const TaskMessage& m : h.sent) {
+      ASSERT_EQ(m.worker_id, "a");
+      a_tasks.push_back(m);
+    }
+    h.sent.clear();
+  }
+  const size_t queued = h.scheduler.queued();
+  ASSERT_TRUE(h.scheduler.OneRound(queued, 2));
+  (void)h.scheduler.OnResult(Answer(a_tasks.front(), h.base, 4000), kT0);
+  h.Dispatch(kT0);
+  size_t to_a = 0;
+  for (const TaskMessage& m : h.sent) {
+    EXPECT_EQ(m.worker_id, "a");
+    to_a += m.jobs.size();
+  }
+  EXPECT_EQ(to_a, (queued + 1) / 2) << "a's half of the " << queued << " queued";
+  EXPECT_EQ(h.scheduler.queued(), queued - to_a);
+  a_tasks.erase(a_tasks.begin());  // answered above
+  for (const auto* held : {&a_tasks, &b_tasks}) {
+    for (const TaskMessage& m : *held) h.sent.push_back(m);
+  }
+  h.RunToCompletion(kT0);
+  ASSERT_TRUE(h.scheduler.GenerationDone());
+  EXPECT_EQ(Costs(h.scheduler.TakeResults()), Expected(30));
+  CheckInvariants(h.scheduler);
+}
+
 TEST(TaskSchedulerTest, JobsOfUnequalCostKeepBatchesThatFollowTheAnswers) {
   struct Case {
     const char* what;
