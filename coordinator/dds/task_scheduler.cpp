@@ -41,7 +41,8 @@ Status TaskScheduler::Options::Validate() const {
     return s;
   }
   if (!(uniform_dispersion >= 0)) {
-    return InvalidArgument("uniform dispersion: must be >= 0, is " + std::to_string(uniform_dispersion));
+    return InvalidArgument("uniform dispersion: must be >= 0, is " +
+                           std::to_string(uniform_dispersion));
   }
   if (Status s = CheckFieldAtLeast("min dispersion samples", min_dispersion_samples, 1); !s.ok()) {
     return s;
@@ -249,7 +250,8 @@ size_t TaskScheduler::Dispatch(TimePoint now, const Send& send) {
     if (one_round) {
       const size_t cap = std::min<size_t>(
           w.slots, options_.max_batch * static_cast<size_t>(options_.max_tasks_per_worker));
-      p.allowance = std::max(p.allowance, std::min(share, cap > w.jobs_in_flight ? cap - w.jobs_in_flight : 0));
+      const size_t room = cap > w.jobs_in_flight ? cap - w.jobs_in_flight : 0;
+      p.allowance = std::max(p.allowance, std::min(share, room));
     }
     p.allowance = std::min(p.allowance, share);
   }
@@ -262,7 +264,8 @@ size_t TaskScheduler::Dispatch(TimePoint now, const Send& send) {
       if (queue_.empty()) break;
       Worker& w = workers_.at(p.id);
       if (p.allowance == 0 || w.tasks_open >= options_.max_tasks_per_worker) continue;
-      const size_t k = std::min(one_round ? options_.max_batch : BatchSize(w.threads), p.allowance);
+      const size_t k =
+          std::min(one_round ? options_.max_batch : BatchSize(w.threads), p.allowance);
       messages::TaskMessage m;
       m.run_id = identity_.run_id;
       m.worker_id = p.id;

@@ -360,7 +360,8 @@ TEST(TaskSchedulerTest, JobsOfUnequalCostKeepBatchesThatFollowTheAnswers) {
       // Pruned episodes beside full ones: 0.2 and 0.8 ms in turn (dispersion 0.6).
       {"dispersed costs", [](const std::string&, int n) -> uint64_t { return n % 2 ? 800 : 200; }},
       // One worker half as fast as the other: a split by threads would wait for it.
-      {"unequal workers", [](const std::string& w, int) -> uint64_t { return w == "a" ? 400 : 800; }},
+      {"unequal workers",
+       [](const std::string& w, int) -> uint64_t { return w == "a" ? 400 : 800; }},
   };
   for (const Case& c : cases) {
     Harness h;
