@@ -6,6 +6,7 @@
 - SciPy's RK45 (Dormand-Prince, as dptune), DOP853, Radau, BDF and LSODA at dptune's tolerances
   (rtol 1e-6, atol 1e-9): steps, right-hand sides, Jacobians, LU decompositions, and the ISE's
   relative error against DOP853 at rtol 1e-12 / atol 1e-14;
+- how many of RK45's steps are at the stability cap (>= 1.3 s);
 - the eigenvalues of the Jacobian of the first 9 states (finite differences) along the
   reference trajectory, whole and without the momentum damping -K_p M^-1 p (a constant linear
   term: what an exponential or IMEX method would take exactly).
@@ -51,6 +52,11 @@ def main():
             err = abs(s.y[9, -1] - ise_ref) / ise_ref
             print(f"  {m:6s} steps {len(s.t) - 1:5d}  rhs {s.nfev:6d}  jacobians {s.njev:3d}  "
                   f"LU {s.nlu:4d}  ISE relative error {err:.1e}")
+        rk45 = solve_ivp(rhs, (0, 1500), x0, method="RK45", rtol=1e-6, atol=1e-9, args=(kq,))
+        h = np.diff(rk45.t)
+        capped = h >= 1.3
+        print(f"  RK45 steps of at least 1.3 s: {capped.sum()} of {len(h)}, spanning "
+              f"{h[capped].sum():.0f} s; the first such step at t = {rk45.t[np.argmax(capped)]:.1f} s")
         for t in (0.0, 100.0, 750.0, 1500.0):
             k = min(int(np.searchsorted(ref.t, t)), len(ref.t) - 1)
             j = jacobian(ref.t[k], ref.y[:, k], kq)
