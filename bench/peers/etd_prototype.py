@@ -2,9 +2,10 @@
 """A prototype, for docs/benchmarks.md ("Stiffness, measured"): Cox and Matthews' ETDRK4 on the
 paper's closed loop (closed_loop.py), with the momentum damping -K_p M^-1 p as the exactly
 integrated linear part (phi-functions from its eigendecomposition) and step doubling for the
-error (the same RMS norm and tolerances as dptune's Dormand-Prince, local extrapolation). It
-answers one question: once the stability cap is gone, how long may the steps be? Not a solver
-for use.
+error (the same RMS norm and tolerances as dptune's Dormand-Prince, local extrapolation), and
+Lawson's integrating-factor form of Dormand-Prince 5(4) with the same linear part (its own
+embedded error, FSAL). It answers one question: once the stability cap is gone, how long may the
+steps be? Not a solver for use.
 
     /usr/bin/python3 bench/peers/etd_prototype.py
 """
@@ -90,6 +91,50 @@ class Episode:
         return x[9], accepted, rejected
 
 
+# Dormand-Prince 5(4): nodes, stages, the 5th-order weights and the embedded 4th-order ones.
+DP_C = [0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1, 1]
+DP_A = [[], [1 / 5], [3 / 40, 9 / 40], [44 / 45, -56 / 15, 32 / 9],
+        [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729],
+        [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656],
+        [35 / 384, 0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84]]
+DP_BH = [5179 / 57600, 0, 7571 / 16695, 393 / 640, -92097 / 339200, 187 / 2100, 1 / 40]
+
+
+def exp_a(s):
+    """exp(s A) on the momenta."""
+    return VEC @ np.diag(np.exp(s * LAM)) @ VEC_INV
+
+
+def lawson_dp5(kq, rtol, atol, t_final=1500.0):
+    """Dormand-Prince on v = exp(-tA) x, step by step: stage i is exp(c_i h A) x plus the
+    stages' nonlinear parts carried by exp((c_i - c_j) h A)."""
+    episode = Episode(kq)
+    x = np.zeros(13)
+    x[0:3] = [-10, -10, 4]
+    t, h, accepted = 0.0, 0.01, 0
+    n_x = episode.nonlinear(t, x)
+    while t < t_final:
+        h = min(h, t_final - t)
+        stages, n = [x], [n_x]
+        for i in range(1, 7):
+            xi = apply(exp_a(DP_C[i] * h), 1, x)
+            for j, a in enumerate(DP_A[i]):
+                if a != 0:
+                    xi = xi + h * a * apply(exp_a((DP_C[i] - DP_C[j]) * h), 1, n[j])
+            stages.append(xi)
+            n.append(episode.nonlinear(t + DP_C[i] * h, xi))
+        x_new = stages[6]  # FSAL: the last stage is the 5th-order solution
+        x_hat = apply(exp_a(h), 1, x) + h * sum(
+            DP_BH[j] * apply(exp_a((1 - DP_C[j]) * h), 1, n[j]) for j in range(7))
+        scale = atol + rtol * np.maximum(abs(x), abs(x_new))
+        err = np.sqrt(np.mean(((x_new - x_hat) / scale) ** 2))
+        if err <= 1:
+            t, x, n_x = t + h, x_new, n[6]
+            accepted += 1
+        h *= min(10.0, max(0.2, 0.9 * max(err, 1e-10) ** (-0.2)))
+    return x[9], accepted, episode.rhs_evaluations
+
+
 def main():
     x0 = np.zeros(13)
     x0[0:3] = [-10, -10, 4]
@@ -99,9 +144,12 @@ def main():
         for rtol, atol in ((1e-6, 1e-9), (1e-7, 1e-10)):
             episode = Episode(kq)
             ise, accepted, rejected = episode.run(rtol, atol)
-            print(f"K_q = {kq}, rtol {rtol:g} atol {atol:g}: {accepted} steps ({rejected} "
-                  f"rejected), {episode.rhs_evaluations} right-hand sides, ISE relative error "
-                  f"{abs(ise - ref) / ref:.1e}")
+            print(f"K_q = {kq}, ETDRK4, rtol {rtol:g} atol {atol:g}: {accepted} steps "
+                  f"({rejected} rejected), {episode.rhs_evaluations} right-hand sides, ISE "
+                  f"relative error {abs(ise - ref) / ref:.1e}")
+        ise, accepted, evaluations = lawson_dp5(kq, 1e-6, 1e-9)
+        print(f"K_q = {kq}, Lawson DP5, rtol 1e-06 atol 1e-09: {accepted} steps, {evaluations} "
+              f"right-hand sides, ISE relative error {abs(ise - ref) / ref:.1e}")
 
 
 if __name__ == "__main__":
