@@ -2,11 +2,14 @@
 // of work of every PSO evaluation.
 #include <benchmark/benchmark.h>
 
+#include <cstdint>
 #include <cstdlib>
 #include <string>
+#include <vector>
 
 #include "config/run_setup.hpp"
 #include "worker/sim/episode.hpp"
+#include "worker/sim/episode_batch.hpp"
 
 namespace {
 
@@ -118,6 +121,56 @@ void BM_SeaStatesSea4TableBuild(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_SeaStatesSea4TableBuild)->Unit(benchmark::kMillisecond);
+
+// Episodes in lanes (worker/sim/episode_batch.hpp): a batch of 16 episodes per iteration, as a
+// worker runs a Task's jobs; the time is per episode (the batch's / 16). "Swarm": the paper's
+// episode at 16 K_q drawn over the paper's search box [0.001, 10]^3 (fixed seed), so the lanes'
+// step sizes differ as a PSO generation's do; "Same": 16 copies of the paper's episode.
+// Argument: the lane width (1 = one episode at a time through the same code).
+void RunBatch(benchmark::State& state, const std::vector<dptune::sim::EpisodeSpec>& specs) {
+  std::vector<dptune::sim::EpisodeJob> jobs;
+  for (const auto& spec : specs) jobs.push_back({&spec, {}});
+  const int width = static_cast<int>(state.range(0));
+  int64_t rhs = 0;
+  for (auto _ : state) {
+    const auto results = dptune::sim::internal::RunEpisodesInLanes(jobs, width);
+    benchmark::DoNotOptimize(results.back().ise);
+    rhs = 0;
+    for (const auto& r : results) rhs += r.rhs_evaluations;
+  }
+  state.counters["rhs_per_episode"] = static_cast<double>(rhs) / static_cast<double>(jobs.size());
+  state.counters["episodes_per_s"] = benchmark::Counter(
+      static_cast<double>(jobs.size()) * static_cast<double>(state.iterations()),
+      benchmark::Counter::kIsRate);
+  state.counters["us_per_episode"] = benchmark::Counter(
+      static_cast<double>(jobs.size()) * static_cast<double>(state.iterations()) * 1e-6,
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+std::vector<dptune::sim::EpisodeSpec> SwarmOfPaperEpisodes() {
+  std::vector<dptune::sim::EpisodeSpec> specs(16);
+  uint64_t state = 20261222;
+  auto uniform = [&] {  // splitmix64: the same draws on every machine
+    state += 0x9e3779b97f4a7c15ull;
+    uint64_t z = state;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
+  };
+  for (auto& spec : specs) {
+    for (int i = 0; i < 3; ++i) spec.controller.gains.kq[i] = 0.001 + (10.0 - 0.001) * uniform();
+  }
+  return specs;
+}
+void BM_PaperSwarmInLanes(benchmark::State& state) { RunBatch(state, SwarmOfPaperEpisodes()); }
+BENCHMARK(BM_PaperSwarmInLanes)->Arg(1)->Arg(2)->Arg(4)->Arg(8)->Unit(benchmark::kMillisecond);
+void BM_PaperSameInLanes(benchmark::State& state) {
+  RunBatch(state, std::vector<dptune::sim::EpisodeSpec>(16));
+}
+BENCHMARK(BM_PaperSameInLanes)->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond);
+void BM_SeaStatesSea4InLanes(benchmark::State& state) {
+  RunBatch(state, std::vector<dptune::sim::EpisodeSpec>(16, SeaStatesCase("sea4", false)));
+}
+BENCHMARK(BM_SeaStatesSea4InLanes)->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -1,5 +1,8 @@
 #include "coordinator/local_evaluator.hpp"
 
+#include <algorithm>
+#include <vector>
+
 #include "common/check.hpp"
 
 namespace dptune {
@@ -17,10 +20,23 @@ Expected<std::vector<EpisodeOutcome>> LocalEvaluator::Evaluate(
     DPTUNE_CHECK(j.values.size() == names_.size());
     DPTUNE_CHECK(j.scenario >= 0 && static_cast<size_t>(j.scenario) < scenarios_.size());
   }
-  pool_.ParallelFor(jobs.size(), [&](size_t i) {
-    results[i] = EvaluateCandidate(scenarios_[jobs[i].scenario], names_, jobs[i].values,
-                                   {jobs[i].cost_bound, jobs[i].bound_on});
-    results[i].worker = "local";
+  // Each pool item evaluates a group of jobs, in SIMD lanes where it can (EvaluateCandidates);
+  // the results are the bits of one job at a time.
+  const size_t group = CandidateGroupSize(jobs.size(), static_cast<size_t>(pool_.threads()));
+  const size_t groups = (jobs.size() + group - 1) / group;
+  pool_.ParallelFor(groups, [&](size_t g) {
+    const size_t begin = g * group, end = std::min(jobs.size(), begin + group);
+    std::vector<CandidateJob> batch;
+    batch.reserve(end - begin);
+    for (size_t i = begin; i < end; ++i) {
+      batch.push_back({&scenarios_[static_cast<size_t>(jobs[i].scenario)], jobs[i].values,
+                       {jobs[i].cost_bound, jobs[i].bound_on}});
+    }
+    std::vector<EpisodeOutcome> outcomes = EvaluateCandidates(names_, batch);
+    for (size_t i = begin; i < end; ++i) {
+      results[i] = std::move(outcomes[i - begin]);
+      results[i].worker = "local";
+    }
   });
   return results;
 }

@@ -60,6 +60,23 @@ EpisodeOutcome EvaluateCandidate(const sim::EpisodeSpec& base,
                                       std::span<const std::string> names,
                                       std::span<const double> values, const CostBound& bound = {});
 
+/// One candidate of EvaluateCandidates: its scenario's spec, its gain values, its bound.
+struct CandidateJob {
+  const sim::EpisodeSpec* base = nullptr;  ///< not null
+  std::span<const double> values;
+  CostBound bound;
+};
+
+/// out[i] = EvaluateCandidate(*jobs[i].base, names, jobs[i].values, jobs[i].bound), bit for bit,
+/// with the episodes that can run in SIMD lanes run sim::EpisodeLanes() at a time
+/// (sim/episode_batch.hpp): how a thread evaluates several jobs.
+std::vector<EpisodeOutcome> EvaluateCandidates(std::span<const std::string> names,
+                                               std::span<const CandidateJob> jobs);
+
+/// How many jobs one thread takes at a time from `jobs` jobs on `threads` threads: enough to
+/// keep the lanes full while a job ends early (twice the lanes), no more than its share.
+size_t CandidateGroupSize(size_t jobs, size_t threads);
+
 /// The episode of `spec` as a constrained candidate's is run (recorded on the
 /// sim::kConstraintSampleS grid) and its constraint measures: what the results report for a gain
 /// set, the same bits the search saw. Empty when the spec has no constraints or the episode did

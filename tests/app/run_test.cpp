@@ -200,9 +200,9 @@ scenario { t_final_s: 600 }
 cost { objectives: [ISE, EFFORT] }
 search { name: "kq1" lower: 0.01 upper: 10 }
 search { name: "kq3" lower: 0.01 upper: 10 }
-optimizer { swarm_size: 16 max_iterations: )" << (kSanitized ? 25 : 200) << R"( seed: 3 archive_size: 40 }
+optimizer { swarm_size: 16 max_iterations: )" << (kSanitized ? 25 : 800) << R"( seed: 3 archive_size: 40 }
 )";
-  ASSERT_NO_FATAL_FAILURE(RunWholeAndInterrupted(config, dir, kSanitized ? 25 : 200));
+  ASSERT_NO_FATAL_FAILURE(RunWholeAndInterrupted(config, dir, kSanitized ? 25 : 800));
 
   // A single-objective config is refused for this checkpoint, before anything is written.
   const std::string scalar = WriteConfig(dir, "optimizer { max_iterations: 3 }");

@@ -99,10 +99,13 @@ TEST(TuningRunTest, PaperTuningStopsByStallAndBeatsTheBaseline) {
   EXPECT_EQ(r.at_bounds.size(), 3u);
   // The paper's reproduction is pinned bit for bit: every candidate the swarm asked, and its cost.
   // The digest was taken when bound handling, topologies and islands were added (issue 15), whose
-  // unset defaults are the paper's rule; it must not change unless the paper's rule does.
+  // unset defaults are the paper's rule; it must not change unless the paper's rule does. Re-taken
+  // once when the episode's arithmetic was spelt out for SIMD lanes (issue 14): the same 660
+  // candidates, every cost within 4e-12 relative of before (best 1003.2849468893545 ->
+  // 1003.2849468893553).
   EXPECT_EQ(r.iterations, 22);
   const uint64_t digest = Fnv1a64(EvaluationsCore(dir));
-  EXPECT_EQ(digest, 0xdf9b1690d22335f1ull) << std::hex << digest;
+  EXPECT_EQ(digest, 0xae3407c8b15226c6ull) << std::hex << digest;
   const std::string pruned_dir = TempDir("paper-pruned");
   const TuningResult pruned = RunPaper(PaperSetup(1), 2, pruned_dir);
   EXPECT_EQ(pruned.iterations, r.iterations);

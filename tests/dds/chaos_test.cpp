@@ -13,8 +13,9 @@ namespace {
 class ChaosTest : public DdsProcessTest {};
 
 TEST_F(ChaosTest, RandomWorkerKillsAndACoordinatorKillGiveTheFaultFreeResult) {
-  // ~15 s fault-free on 4 workers of the 2-core machine; the kills add ~1 s each (the lease).
-  constexpr int kIterations = 500;
+  // ~15 s fault-free on 4 workers of the 2-core machine (episodes in SIMD lanes made 500
+  // iterations too short for five kills); the kills add ~1 s each (the lease).
+  constexpr int kIterations = 1500;
   constexpr int kMinWorkerKills = 5;
   constexpr int kMaxWorkerKills = 8;  // then the run may finish (keeps the test well under 90 s)
   constexpr int kCoordinatorKillAfter = 3;  // worker kills

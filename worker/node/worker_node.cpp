@@ -554,14 +554,17 @@ struct WorkerNode::Impl {
     batch->remaining = t.jobs.size();
     batch->task = t;
     busy.fetch_add(static_cast<uint32_t>(t.jobs.size()));
-    // One pool item per thread the batch can use, each taking the next job until none is left:
-    // a batch of 64 cheap jobs costs one hand-off, not 64.
-    const size_t items = std::min<size_t>(t.jobs.size(), static_cast<size_t>(pool.threads()));
+    // One pool item per thread the batch can use, each taking the next group of jobs until none
+    // is left: a batch of 64 cheap jobs costs a few hand-offs, not 64, and a group's episodes
+    // run in SIMD lanes (EvaluateCandidates).
+    const size_t jobs = t.jobs.size();
+    const size_t group = CandidateGroupSize(jobs, static_cast<size_t>(pool.threads()));
+    const size_t items = std::min<size_t>((jobs + group - 1) / group,
+                                          static_cast<size_t>(pool.threads()));
     for (size_t n = 0; n < items; ++n) {
-      pool.Submit([this, batch] {
-        for (size_t i = batch->next.fetch_add(1); i < batch->task.jobs.size();
-             i = batch->next.fetch_add(1)) {
-          RunJob(*batch, i);
+      pool.Submit([this, batch, group, jobs] {
+        for (size_t i = batch->next.fetch_add(group); i < jobs; i = batch->next.fetch_add(group)) {
+          RunJobs(*batch, i, std::min(jobs, i + group));
         }
       });
     }
@@ -616,24 +619,50 @@ struct WorkerNode::Impl {
 
   // ---- the pool's threads ----
 
-  void RunJob(Batch& b, size_t i) {
-    const messages::TaskMessage::Job& job = b.task.jobs[i];
-    const auto gains = b.task.GainsOf(i);
-    messages::ResultMessage::Entry& e = b.result.results[i];
-    e.job_id = job.job_id;
-    e.attempt = job.attempt;
-    e.gains_hash = messages::GainsHash(gains.data(), gains.size());
-    if (b.channel->session.load() != b.task.session) {
-      // A newer coordinator of the run took over: nobody wants this job any more.
-      jobs_stale.fetch_add(1);
-      e = ErrorEntry(b.task, i);
+  // Jobs [begin, end) of a batch; the last group to finish answers the task.
+  void RunJobs(Batch& b, size_t begin, size_t end) {
+    std::vector<std::span<const double>> gains(end - begin);
+    std::vector<size_t> live;  // the jobs someone still wants
+    for (size_t i = begin; i < end; ++i) {
+      const messages::TaskMessage::Job& job = b.task.jobs[i];
+      gains[i - begin] = b.task.GainsOf(i);
+      messages::ResultMessage::Entry& e = b.result.results[i];
+      e.job_id = job.job_id;
+      e.attempt = job.attempt;
+      e.gains_hash = messages::GainsHash(gains[i - begin].data(), gains[i - begin].size());
+      if (b.channel->session.load() != b.task.session) {
+        // A newer coordinator of the run took over: nobody wants this job any more.
+        jobs_stale.fetch_add(1);
+        e = ErrorEntry(b.task, i);
+      } else {
+        live.push_back(i);
+      }
+    }
+    const auto start = Clock::now();
+    std::vector<EpisodeOutcome> outcomes;
+    if (options.episode) {
+      for (size_t i : live) {
+        const CostBound bound{b.task.jobs[i].cost_bound, b.spec->bound_on};
+        outcomes.push_back(options.episode(b.spec->episodes[b.task.jobs[i].scenario],
+                                           b.spec->names, gains[i - begin], bound));
+      }
     } else {
-      const auto start = Clock::now();
-      const sim::EpisodeSpec& episode = b.spec->episodes[job.scenario];
-      const CostBound bound{job.cost_bound, b.spec->bound_on};
-      const EpisodeOutcome c = options.episode
-                                        ? options.episode(episode, b.spec->names, gains, bound)
-                                        : EvaluateCandidate(episode, b.spec->names, gains, bound);
+      std::vector<CandidateJob> candidates;
+      for (size_t i : live) {
+        const messages::TaskMessage::Job& job = b.task.jobs[i];
+        candidates.push_back({&b.spec->episodes[job.scenario], gains[i - begin],
+                              {job.cost_bound, b.spec->bound_on}});
+      }
+      outcomes = EvaluateCandidates(b.spec->names, candidates);
+    }
+    // The group's time, shared by its jobs (they ran together in lanes).
+    const auto elapsed_us =
+        std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - start).count();
+    const auto per_job_us = static_cast<uint64_t>(
+        std::max<int64_t>(elapsed_us, 0) / std::max<int64_t>(1, static_cast<int64_t>(live.size())));
+    for (size_t k = 0; k < live.size(); ++k) {
+      const EpisodeOutcome& c = outcomes[k];
+      messages::ResultMessage::Entry& e = b.result.results[live[k]];
       e.status = ToJobStatus(c.status);
       e.cost = c.cost;
       e.ise = c.ise;
@@ -642,11 +671,11 @@ struct WorkerNode::Impl {
       e.effort = c.effort;
       e.violation = c.violation;
       e.rhs_evaluations = static_cast<uint64_t>(std::max<int64_t>(c.rhs_evaluations, 0));
-      e.elapsed_us = static_cast<uint64_t>(
-          std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - start).count());
+      e.elapsed_us = per_job_us;
       jobs_done.fetch_add(1);
     }
-    if (b.remaining.fetch_sub(1) != 1) return;
+    const size_t count = end - begin;
+    if (b.remaining.fetch_sub(count) != count) return;
     // The last job of the task: answer it whole (unless all of it is stale).
     busy.fetch_sub(static_cast<uint32_t>(b.task.jobs.size()));
     if (b.channel->session.load() != b.task.session) return;

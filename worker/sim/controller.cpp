@@ -2,6 +2,8 @@
 
 #include <Eigen/LU>
 
+#include "worker/sim/closed_loop_lanes.hpp"
+
 namespace dptune::sim {
 
 const char* ToString(ControllerKind kind) {
@@ -46,20 +48,15 @@ ControllerTerms::ControllerTerms(const VesselModel& vessel, const ControllerPara
 
 Vec3 ControlLawEq10(const ControllerTerms& k, const Rotation& rot, const Vec3& e, const Vec3& p,
                     const Vec3& z3) {
-  const Vec3 nu = k.mass_inv * p;
-  const double r = nu.z();              // yaw rate: T_dot = r dT/dpsi
-  const Vec3 grad = k.c.cwiseProduct(e);  // grad_z1 Psi = C e
-  const Vec3 tt_grad = rot.ApplyTranspose(grad);
-  const Vec3 tt_kq_grad = rot.ApplyTranspose(k.kq.cwiseProduct(grad));  // T^-1 K_q grad Psi
-  const Vec3 q_dot = rot.Apply(nu);
-  // d/dt [grad Psi] = C q_dot.
-  const Vec3 tt_kq_grad_dot = rot.ApplyTranspose(k.kq.cwiseProduct(k.c.cwiseProduct(q_dot)));
-  // T^-1 T_dot T^-1 K_q grad Psi = r S T^T K_q grad Psi, with S = T^T dT/dpsi.
-  const Vec3 rotation_term = r * ApplySkew(tt_kq_grad);
-  // The three M-terms of Eq. (10) share one product with M.
-  const Vec3 m_terms = -k.ki.cwiseProduct(tt_grad) + rotation_term - tt_kq_grad_dot;
-  return -tt_grad + k.mass * m_terms - k.kp.cwiseProduct(tt_kq_grad) - k.kp.cwiseProduct(nu) +
-         k.damping * nu + k.kp.cwiseProduct(k.ki.cwiseProduct(z3)) - rot.ApplyTranspose(k.b_hat);
+  // The episodes' own arithmetic (closed_loop_lanes.hpp), so that a trajectory's tau is the bits
+  // the right-hand side saw.
+  lanes::LoopCoefficients<double> coefficients;
+  coefficients.SetLane(0, k, Vec3::Zero(), Vec3::Ones(), false);
+  double nu[3];
+  lanes::MulMat(coefficients.mass_inv, p.data(), nu);
+  Vec3 tau;
+  lanes::ControlLaw(coefficients, rot.c, rot.s, e.data(), nu, z3.data(), tau.data());
+  return tau;
 }
 
 Vec3 Z2(const ControllerTerms& k, const Rotation& rot, const Vec3& e, const Vec3& p,

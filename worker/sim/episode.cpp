@@ -5,6 +5,7 @@
 #include <limits>
 #include <numbers>
 
+#include "worker/sim/episode_batch.hpp"
 #include "worker/sim/episode_loop.hpp"
 #include "worker/sim/sea_state.hpp"
 
@@ -74,13 +75,13 @@ ClosedLoop::ClosedLoop(const EpisodeSpec& spec)
     : terms_(spec.vessel, spec.controller, spec.units.force_scale()),
       setpoint_(spec.scenario.setpoint),
       wrap_heading_(spec.cost.wrap_heading),
-      weights_(spec.cost.weights),
-      weighted_(spec.cost.weights != Vec3::Ones()),
-      max_force_(LimitOrInfinity(spec.thrusters.max_force)),
-      max_rate_(LimitOrInfinity(spec.thrusters.max_rate)),
-      inverse_time_constant_(1.0 / (spec.thrusters.time_constant_s > 0.0
+      max_force_(LimitOrInfinity(spec.thrusters.max_force)) {
+  coefficients_.SetLane(0, terms_, setpoint_, spec.cost.weights, wrap_heading_);
+  coefficients_.SetThrusters(0, max_force_, LimitOrInfinity(spec.thrusters.max_rate),
+                             1.0 / (spec.thrusters.time_constant_s > 0.0
                                         ? spec.thrusters.time_constant_s
-                                        : kDefaultActuatorTimeConstantS)) {}
+                                        : kDefaultActuatorTimeConstantS));
+}
 
 Vec3 ClosedLoop::CostError(const Vec3& e) const {
   if (!wrap_heading_) return e;
@@ -93,6 +94,11 @@ template Vec3 ClosedLoop::Control<kStateSize>(const StateOf<kStateSize>&) const;
 template Vec3 ClosedLoop::Applied<kStateSize>(const StateOf<kStateSize>&) const;
 
 EpisodeResult RunEpisode(const EpisodeSpec& spec, const EpisodeOptions& options) {
+  // A Dormand-Prince episode is the one-lane form of RunEpisodes (episode_batch.hpp), so that it
+  // gives the same bits alone and in a batch.
+  if (spec.integrator.kind == IntegratorKind::kDormandPrince) {
+    return internal::RunDormandPrince(spec, options);
+  }
   if (spec.thrusters.any()) return internal::RunWithThrusters(spec, options);
   return internal::RunWithLayout<kStateSize>(spec, options);
 }

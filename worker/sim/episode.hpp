@@ -8,6 +8,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "worker/sim/closed_loop_lanes.hpp"
 #include "worker/sim/constraints.hpp"
 #include "worker/sim/controller.hpp"
 #include "worker/sim/disturbance.hpp"
@@ -191,11 +192,13 @@ struct EpisodeResult {
 
 /// The closed loop: plant (4) + controller (10)-(11) + thrusters + cost integrands, as
 /// sys(t, x, dxdt). N is the state layout (types.hpp): kStateSize without thruster limits,
-/// kSaturatedStateSize with force limits only, kActuatorStateSize with actuator dynamics.
+/// kSaturatedStateSize with force limits only, kActuatorStateSize with actuator dynamics. The
+/// arithmetic is the one-lane form of closed_loop_lanes.hpp's, so that episodes in SIMD lanes
+/// (episode_batch.hpp) and alone give the same bits.
 class ClosedLoop {
  public:
   ClosedLoop(const EpisodeSpec& spec);
-  void SetPhase(const DisturbancePhase* phase) { phase_ = phase; }
+  void SetPhase(const DisturbancePhase* phase) { coefficients_.SetPhase(0, phase); }
   /// N is deduced from dxdt only: the integrators pass x as an Eigen expression.
   template <int N>
   void operator()(double t, const std::type_identity_t<StateOf<N>>& x, StateOf<N>& dxdt) const;
@@ -209,19 +212,20 @@ class ClosedLoop {
   template <int N>
   Vec3 Applied(const StateOf<N>& x) const;
   /// tau clamped to the force limits.
-  Vec3 Saturate(const Vec3& tau) const { return tau.cwiseMax(-max_force_).cwiseMin(max_force_); }
+  Vec3 Saturate(const Vec3& tau) const {
+    return {lanes::Saturate(tau.x(), max_force_.x()), lanes::Saturate(tau.y(), max_force_.y()),
+            lanes::Saturate(tau.z(), max_force_.z())};
+  }
   const ControllerTerms& terms() const { return terms_; }
+  /// The right-hand side's coefficients (lane 0): what episodes in lanes take per lane.
+  const lanes::LoopCoefficients<double>& coefficients() const { return coefficients_; }
 
  private:
   ControllerTerms terms_;
   Vec3 setpoint_;
   bool wrap_heading_;
-  Vec3 weights_;
-  bool weighted_;   ///< weights_ != (1, 1, 1): the paper's episode keeps its own arithmetic
   Vec3 max_force_;  ///< +inf where unlimited
-  Vec3 max_rate_;   ///< +inf where unlimited
-  double inverse_time_constant_;
-  const DisturbancePhase* phase_ = nullptr;
+  lanes::LoopCoefficients<double> coefficients_;
 };
 
 EpisodeResult RunEpisode(const EpisodeSpec& spec, const EpisodeOptions& options = {});

@@ -16,8 +16,12 @@ namespace dptune::sim {
 template <int N>
 Vec3 ClosedLoop::Control(const StateOf<N>& x) const {
   const Rotation rot(x[kQ + 2]);
-  return ControlLawEq10(terms_, rot, x.template segment<3>(kQ) - setpoint_,
-                        x.template segment<3>(kP), x.template segment<3>(kZ3));
+  const Vec3 e = x.template segment<3>(kQ) - setpoint_;
+  double nu[3];
+  lanes::MulMat(coefficients_.mass_inv, x.data() + kP, nu);
+  Vec3 tau;
+  lanes::ControlLaw(coefficients_, rot.c, rot.s, e.data(), nu, x.data() + kZ3, tau.data());
+  return tau;
 }
 
 template <int N>
@@ -35,54 +39,7 @@ Vec3 ClosedLoop::Applied(const StateOf<N>& x) const {
 template <int N>
 void ClosedLoop::operator()(double t, const std::type_identity_t<StateOf<N>>& x,
                             StateOf<N>& dxdt) const {
-  const Rotation rot(x[kQ + 2]);  // one sin/cos pair per evaluation
-  const Vec3 e = x.template segment<3>(kQ) - setpoint_;  // the law's Psi is not periodic
-  const Vec3 p = x.template segment<3>(kP);
-  const Vec3 nu = terms_.mass_inv * p;
-  const Vec3 tau_cmd = ControlLawEq10(terms_, rot, e, p, x.template segment<3>(kZ3));
-  Vec3 tau;
-  if constexpr (N == kStateSize) {
-    tau = tau_cmd;
-  } else if constexpr (N == kSaturatedStateSize) {
-    tau = Saturate(tau_cmd);
-  } else {
-    static_assert(N == kActuatorStateSize);
-    // The actuator state stays within the limits (it tracks sat(tau_cmd)); the clamp only guards
-    // against the integrator's stages overshooting them.
-    tau = Saturate(x.template segment<3>(kTauApplied));
-  }
-  // Plant (4): q_dot = T M^-1 p, p_dot = -D M^-1 p + tau + T^T b (grad_q H = 0).
-  dxdt.template segment<3>(kQ) = rot.Apply(nu);
-  Vec3 p_dot = -terms_.damping * nu + tau;
-  if (phase_ != nullptr) p_dot += rot.ApplyTranspose(Disturbance::Evaluate(*phase_, t));
-  dxdt.template segment<3>(kP) = p_dot;
-  // Update law (11).
-  dxdt.template segment<3>(kZ3) = Z3Dot(terms_, rot, e);
-  const Vec3 cost_error = CostError(e);
-  double abs_sum = 0.0;
-  if (weighted_) {
-    abs_sum = weights_.dot(cost_error.cwiseAbs());
-    dxdt[kIse] = weights_.dot(cost_error.cwiseAbs2());
-  } else {
-    abs_sum = cost_error.cwiseAbs().sum();
-    dxdt[kIse] = cost_error.squaredNorm();
-  }
-  dxdt[kIae] = abs_sum;
-  dxdt[kItae] = t * abs_sum;
-  dxdt[kEffort] = tau.squaredNorm();
-  if constexpr (N >= kSaturatedStateSize) {
-    for (int i = 0; i < 3; ++i) {
-      dxdt[kSaturatedTime + i] = std::abs(tau_cmd[i]) > max_force_[i] ? 1.0 : 0.0;
-    }
-  }
-  if constexpr (N == kActuatorStateSize) {
-    const Vec3 target = Saturate(tau_cmd);
-    for (int i = 0; i < 3; ++i) {
-      const double rate = (target[i] - x[kTauApplied + i]) * inverse_time_constant_;
-      dxdt[kTauApplied + i] = std::clamp(rate, -max_rate_[i], max_rate_[i]);
-      dxdt[kRateLimitedTime + i] = std::abs(rate) > max_rate_[i] ? 1.0 : 0.0;
-    }
-  }
+  lanes::ClosedLoopRhs<N>(coefficients_, t, x.data(), dxdt.data());
 }
 
 namespace internal {

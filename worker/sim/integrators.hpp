@@ -32,6 +32,39 @@ class Rk4Stepper {
   Vector k2_, k3_, k4_;
 };
 
+/// The Dormand-Prince 5(4) tableau (as MATLAB ode45), shared by DormandPrince45Stepper and the
+/// episodes in SIMD lanes (episode_batch.cpp).
+namespace dormand_prince {
+constexpr double a21 = 1.0 / 5.0;
+constexpr double a31 = 3.0 / 40.0, a32 = 9.0 / 40.0;
+constexpr double a41 = 44.0 / 45.0, a42 = -56.0 / 15.0, a43 = 32.0 / 9.0;
+constexpr double a51 = 19372.0 / 6561.0, a52 = -25360.0 / 2187.0, a53 = 64448.0 / 6561.0,
+                 a54 = -212.0 / 729.0;
+constexpr double a61 = 9017.0 / 3168.0, a62 = -355.0 / 33.0, a63 = 46732.0 / 5247.0,
+                 a64 = 49.0 / 176.0, a65 = -5103.0 / 18656.0;
+constexpr double b1 = 35.0 / 384.0, b3 = 500.0 / 1113.0, b4 = 125.0 / 192.0,
+                 b5 = -2187.0 / 6784.0, b6 = 11.0 / 84.0;
+// e = b(5th) - b(4th).
+constexpr double e1 = 71.0 / 57600.0, e3 = -71.0 / 16695.0, e4 = 71.0 / 1920.0,
+                 e5 = -17253.0 / 339200.0, e6 = 22.0 / 525.0, e7 = -1.0 / 40.0;
+
+/// Shampine's 4th-order continuous extension (MATLAB ntrp45): the solution at theta of a step is
+/// x + h (w1 k1 + w3 k3 + w4 k4 + w5 k5 + w6 k6 + w7 k7).
+struct DenseWeights {
+  double w1, w3, w4, w5, w6, w7;
+};
+inline DenseWeights DenseOutputWeights(double theta) {
+  const double s = theta, s2 = s * s, s3 = s2 * s, s4 = s3 * s;
+  // weight_i(s) = sum_j BI(i, j) s^j.
+  return {s - 183.0 / 64.0 * s2 + 37.0 / 12.0 * s3 - 145.0 / 128.0 * s4,
+          1500.0 / 371.0 * s2 - 1000.0 / 159.0 * s3 + 1000.0 / 371.0 * s4,
+          -125.0 / 32.0 * s2 + 125.0 / 12.0 * s3 - 375.0 / 64.0 * s4,
+          9477.0 / 3392.0 * s2 - 729.0 / 106.0 * s3 + 25515.0 / 6784.0 * s4,
+          -11.0 / 7.0 * s2 + 11.0 / 3.0 * s3 - 55.0 / 28.0 * s4,
+          1.5 * s2 - 4.0 * s3 + 2.5 * s4};
+}
+}  // namespace dormand_prince
+
 /// Dormand-Prince 5(4) (as MATLAB ode45): FSAL, 6 new evaluations per trial step, a 4th-order
 /// embedded error estimate and Shampine's 4th-order continuous extension (MATLAB ntrp45).
 template <int N>
@@ -46,18 +79,7 @@ class DormandPrince45Stepper {
   template <class System>
   void do_step(System& sys, const Vector& x, const Vector& k1, double t, double dt,
                Vector& x_new, Vector& k7, Vector& error) {
-    constexpr double a21 = 1.0 / 5.0;
-    constexpr double a31 = 3.0 / 40.0, a32 = 9.0 / 40.0;
-    constexpr double a41 = 44.0 / 45.0, a42 = -56.0 / 15.0, a43 = 32.0 / 9.0;
-    constexpr double a51 = 19372.0 / 6561.0, a52 = -25360.0 / 2187.0, a53 = 64448.0 / 6561.0,
-                     a54 = -212.0 / 729.0;
-    constexpr double a61 = 9017.0 / 3168.0, a62 = -355.0 / 33.0, a63 = 46732.0 / 5247.0,
-                     a64 = 49.0 / 176.0, a65 = -5103.0 / 18656.0;
-    constexpr double b1 = 35.0 / 384.0, b3 = 500.0 / 1113.0, b4 = 125.0 / 192.0,
-                     b5 = -2187.0 / 6784.0, b6 = 11.0 / 84.0;
-    // e = b(5th) - b(4th).
-    constexpr double e1 = 71.0 / 57600.0, e3 = -71.0 / 16695.0, e4 = 71.0 / 1920.0,
-                     e5 = -17253.0 / 339200.0, e6 = 22.0 / 525.0, e7 = -1.0 / 40.0;
+    using namespace dormand_prince;
     x_ = x;
     k1_ = k1;
     dt_ = dt;
@@ -74,15 +96,9 @@ class DormandPrince45Stepper {
 
   /// The solution at t + theta*dt (0 <= theta <= 1) of the last do_step.
   Vector Interpolate(double theta) const {
-    const double s = theta, s2 = s * s, s3 = s2 * s, s4 = s3 * s;
-    // Shampine's coefficients (MATLAB ntrp45): weight_i(s) = sum_j BI(i, j) s^j.
-    const double w1 = s - 183.0 / 64.0 * s2 + 37.0 / 12.0 * s3 - 145.0 / 128.0 * s4;
-    const double w3 = 1500.0 / 371.0 * s2 - 1000.0 / 159.0 * s3 + 1000.0 / 371.0 * s4;
-    const double w4 = -125.0 / 32.0 * s2 + 125.0 / 12.0 * s3 - 375.0 / 64.0 * s4;
-    const double w5 = 9477.0 / 3392.0 * s2 - 729.0 / 106.0 * s3 + 25515.0 / 6784.0 * s4;
-    const double w6 = -11.0 / 7.0 * s2 + 11.0 / 3.0 * s3 - 55.0 / 28.0 * s4;
-    const double w7 = 1.5 * s2 - 4.0 * s3 + 2.5 * s4;
-    return x_ + dt_ * (w1 * k1_ + w3 * k3_ + w4 * k4_ + w5 * k5_ + w6 * k6_ + w7 * k7_);
+    const dormand_prince::DenseWeights w = dormand_prince::DenseOutputWeights(theta);
+    return x_ + dt_ * (w.w1 * k1_ + w.w3 * k3_ + w.w4 * k4_ + w.w5 * k5_ + w.w6 * k6_ +
+                       w.w7 * k7_);
   }
 
  private:

@@ -10,3 +10,6 @@ dptune_add_test(sim_disturbance_table_test SOURCES disturbance_table_test.cpp
 target_compile_definitions(sim_disturbance_table_test PRIVATE DPTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dptune_add_test(sim_disturbance_test SOURCES disturbance_test.cpp LIBS dptune::sim)
 dptune_add_test(sim_step_control_test SOURCES step_control_test.cpp LIBS dptune::sim dptune::config)
+dptune_add_test(sim_episode_batch_test SOURCES episode_batch_test.cpp
+  LIBS dptune::sim dptune::config)
+target_compile_definitions(sim_episode_batch_test PRIVATE DPTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,501 @@
+// Dormand-Prince episodes of the plain 13-state layout in SIMD lanes (episode_batch.hpp). The
+// step control is AdaptiveDriver's (integrators.hpp) and the episode loop Integrate's
+// (episode_loop.hpp), per lane; the trial step's stages, right-hand sides and error norm are
+// vector operations over all lanes.
+#include "worker/sim/episode_batch.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "worker/sim/closed_loop_lanes.hpp"
+#include "worker/sim/episode_loop.hpp"
+#include "worker/sim/integrators.hpp"
+#include "worker/sim/lanes.hpp"
+
+namespace dptune::sim {
+
+namespace {
+
+using lanes::Get;
+using lanes::Lanes;
+using lanes::LoopCoefficients;
+using lanes::Set;
+
+constexpr double kErrPrevFloor = 1e-4;  // Hairer's DOPRI5: facold >= 1e-4 (AdaptiveDriver)
+
+// The width whose trial steps have an AVX2 form (4 doubles in a 256-bit register).
+constexpr int kAvx2Width = 4;
+
+#if defined(__x86_64__)
+#define DPTUNE_TARGET_AVX2 __attribute__((target("avx2")))
+bool HasAvx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
+#else
+#define DPTUNE_TARGET_AVX2
+bool HasAvx2() { return false; }
+#endif
+
+using namespace dormand_prince;  // the tableau (integrators.hpp)
+
+// The per-lane part of AdaptiveDriver and Integrate: one episode's step control and loop state.
+struct Lane {
+  int job = -1;  // -1: idle (its trial steps are computed and ignored)
+  const EpisodeSpec* spec = nullptr;
+  const EpisodeOptions* options = nullptr;
+  LoopCoefficients<double> own;  // this lane's coefficients, for its one-lane evaluations
+  EpisodeResult result;
+  // Step control.
+  double t = 0.0, t_prev = 0.0, h = 0.0, last_h = 0.0, err_prev = kErrPrevFloor;
+  double rtol = 0.0, atol = 0.0, max_step = 0.0, pi_beta = 0.0;
+  bool in_step = false;  // between a Step's first trial and its acceptance
+  bool rejected = false;
+  bool last = false;     // the trial ends the phase
+  double trial_h = 0.0;
+  // Episode loop.
+  size_t phase = 0;
+  double t_end = 0.0;  // of the phase
+  int bound_state = kIse;
+  double bound = 0.0, running = 0.0, effort_scale = 1.0;
+};
+
+template <int N, int W>
+class LaneIntegrator {
+  using T = Lanes<W>;
+
+ public:
+  explicit LaneIntegrator(bool allow_avx2 = true) : allow_avx2_(allow_avx2) {}
+
+  /// Runs jobs[i] into out[i]. A trajectory (W == 1 only) is recorded through `recorder`.
+  void Run(std::span<const EpisodeJob> jobs, std::span<EpisodeResult> out,
+           internal::Recorder<N>* recorder = nullptr) {
+    jobs_ = jobs;
+    out_ = out;
+    recorder_ = recorder;
+    next_job_ = 0;
+    if constexpr (W == kAvx2Width) avx2_ = allow_avx2_ && HasAvx2();
+    for (int l = 0; l < W; ++l) Fill(l);
+    for (;;) {
+      bool any = false;
+      for (int l = 0; l < W; ++l) any = any || lanes_[l].job >= 0;
+      if (!any) return;
+      Trial();
+      for (int l = 0; l < W; ++l) {
+        if (lanes_[l].job >= 0) AfterTrial(l);
+      }
+    }
+  }
+
+  /// Dense output of lane l's last accepted step (AdaptiveDriver::Interpolate).
+  StateOf<N> Interpolate(int l, double t) const {
+    const Lane& lane = lanes_[l];
+    StateOf<N> out;
+    if (lane.last_h <= 0.0 || t >= lane.t) {
+      for (int i = 0; i < N; ++i) out[i] = Get(x_[i], l);
+      return out;
+    }
+    const DenseWeights w = DenseOutputWeights((t - lane.t_prev) / lane.last_h);
+    const double dt = lane.last_h;
+    for (int i = 0; i < N; ++i) {
+      out[i] = Get(x_old_[i], l) +
+               dt * (w.w1 * Get(k1_[i], l) + w.w3 * Get(k3_[i], l) + w.w4 * Get(k4_[i], l) +
+                     w.w5 * Get(k5_[i], l) + w.w6 * Get(k6_[i], l) + w.w7 * Get(k7_[i], l));
+    }
+    return out;
+  }
+
+  double LaneTime(int l) const { return lanes_[l].t; }
+
+ private:
+  // The recorder's view of lane 0 (it asks for t() and Interpolate(t)).
+  struct View {
+    const LaneIntegrator* self;
+    double t() const { return self->LaneTime(0); }
+    StateOf<N> Interpolate(double t) const { return self->Interpolate(0, t); }
+  };
+
+  // Puts the next job into lane l, or leaves it idle.
+  void Fill(int l) {
+    Lane& lane = lanes_[l];
+    if (next_job_ >= jobs_.size()) {
+      // Idle: its trial steps are of a harmless state (zero, no disturbance, unit tolerances).
+      lane.job = -1;
+      lane.trial_h = 0.0;
+      for (int i = 0; i < N; ++i) {
+        Set(x_[i], l, 0.0);
+        Set(f_[i], l, 0.0);
+      }
+      coefficients_.SetPhase(l, nullptr);
+      Set(rtol_, l, 1.0);
+      Set(atol_, l, 1.0);
+      return;
+    }
+    const size_t j = next_job_++;
+    const EpisodeSpec& spec = *jobs_[j].spec;
+    const EpisodeOptions& options = jobs_[j].options;
+    lane = Lane{};
+    lane.job = static_cast<int>(j);
+    lane.spec = &spec;
+    lane.options = &options;
+    lane.own = ClosedLoop(spec).coefficients();
+    coefficients_.SetLane(l, lane.own);
+    const IntegratorParams& ip = spec.integrator;
+    lane.rtol = ip.rtol;
+    lane.atol = ip.atol;
+    lane.pi_beta = ip.step_control == StepControl::kProportionalIntegral ? kPiBeta : 0.0;
+    lane.max_step = ip.max_step_s > 0.0 ? ip.max_step_s : spec.scenario.t_final_s / 10.0;
+    Set(rtol_, l, lane.rtol);
+    Set(atol_, l, lane.atol);
+    // Integrate's bound: in the model's units, with the rounding margin.
+    static_assert(kIae == kIse + 1 && kItae == kIse + 2 && kEffort == kIse + 3);
+    lane.bound_state = kIse + static_cast<int>(options.bound_on);
+    lane.effort_scale = spec.units.force_scale() * spec.units.force_scale();
+    lane.bound = options.cost_bound;
+    if (options.bound_on == CostIntegral::kControlEffort) lane.bound /= lane.effort_scale;
+    lane.bound *= 1.0 + kPruneMargin;
+    const StateOf<N> x0 = internal::InitialState<N>(spec.scenario);
+    for (int i = 0; i < N; ++i) Set(x_[i], l, x0[i]);
+    lane.running = x0[lane.bound_state];
+    lane.t = 0.0;
+    lane.phase = 0;
+    if (!BeginPhase(l)) Finish(l);
+  }
+
+  // Starts the first phase from lane.phase on that ends after lane.t (Integrate's phase loop);
+  // false when none is left.
+  bool BeginPhase(int l) {
+    Lane& lane = lanes_[l];
+    const auto& phases = lane.spec->disturbance.phases;
+    const double t_final = lane.spec->scenario.t_final_s;
+    const size_t segments = std::max<size_t>(1, phases.size());
+    for (; lane.phase < segments && lane.t < t_final; ++lane.phase) {
+      double t_end = t_final;
+      if (lane.phase + 1 < phases.size()) {
+        t_end = std::min(t_final, phases[lane.phase + 1].start_time_s);
+      }
+      if (t_end <= lane.t) continue;
+      lane.t_end = t_end;
+      const DisturbancePhase* p = phases.empty() ? nullptr : &phases[lane.phase];
+      lane.own.SetPhase(0, p);
+      coefficients_.SetPhase(l, p);
+      Start(l);
+      if (lane.t == 0.0 && recorder_ != nullptr) recorder_->Emit(View{this});
+      return true;
+    }
+    return false;
+  }
+
+  // AdaptiveDriver::Start on lane l.
+  void Start(int l) {
+    Lane& lane = lanes_[l];
+    lane.t_prev = lane.t;
+    lane.err_prev = kErrPrevFloor;
+    lane.in_step = false;
+    double x[N], f[N];
+    for (int i = 0; i < N; ++i) x[i] = Get(x_[i], l);
+    lanes::ClosedLoopRhs<N>(lane.own, lane.t, x, f);
+    ++lane.result.rhs_evaluations;
+    for (int i = 0; i < N; ++i) Set(f_[i], l, f[i]);
+    if (lane.h <= 0.0) lane.h = InitialStep(lane, x, f);
+  }
+
+  // AdaptiveDriver::InitialStep (Hairer, Norsett & Wanner's starting step) on one lane.
+  static double InitialStep(Lane& lane, const double* x, const double* f) {
+    double scale[N], d0 = 0.0, d1 = 0.0;
+    for (int i = 0; i < N; ++i) scale[i] = lane.atol + lane.rtol * std::fabs(x[i]);
+    for (int i = 0; i < N; ++i) d0 += (x[i] / scale[i]) * (x[i] / scale[i]);
+    for (int i = 0; i < N; ++i) d1 += (f[i] / scale[i]) * (f[i] / scale[i]);
+    d0 = std::sqrt(d0 / N);
+    d1 = std::sqrt(d1 / N);
+    const double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
+    double x1[N], f1[N];
+    for (int i = 0; i < N; ++i) x1[i] = x[i] + h0 * f[i];
+    lanes::ClosedLoopRhs<N>(lane.own, lane.t + h0, x1, f1);
+    ++lane.result.rhs_evaluations;
+    double d2 = 0.0;
+    for (int i = 0; i < N; ++i) {
+      const double q = (f1[i] - f[i]) / scale[i];
+      d2 += q * q;
+    }
+    d2 = std::sqrt(d2 / N) / h0;
+    const double dmax = std::max(d1, d2);
+    const double h1 = dmax <= 1e-15 ? std::max(1e-6, h0 * 1e-3) : std::pow(0.01 / dmax, 0.2);
+    return std::min({100.0 * h0, h1, lane.max_step});
+  }
+
+  // Chooses lane l's next trial step (the top of AdaptiveDriver::Step's loop, and Integrate's
+  // step limit before a Step); false when the lane has finished instead.
+  bool PrepareTrial(int l) {
+    Lane& lane = lanes_[l];
+    if (!lane.in_step) {
+      if (lane.result.steps >= lane.spec->integrator.max_steps) {
+        lane.result.status = EpisodeStatus::kTooManySteps;
+        return false;
+      }
+      lane.in_step = true;
+      lane.rejected = false;
+    }
+    const double min_step =
+        16.0 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(lane.t));
+    double h = std::min(lane.h, lane.max_step);
+    lane.last = false;
+    if (lane.t + h >= lane.t_end || lane.t_end - (lane.t + h) < min_step) {
+      h = lane.t_end - lane.t;
+      lane.last = true;
+    }
+    if (h < min_step) {
+      lane.result.status = EpisodeStatus::kStepSizeUnderflow;
+      return false;
+    }
+    lane.trial_h = h;
+    return true;
+  }
+
+  // One trial step of every lane (DormandPrince45Stepper::do_step) and its error norm.
+  void Trial() {
+    for (int l = 0; l < W; ++l) {
+      // A lane that finished here is refilled (or left idle) before the vector step.
+      while (lanes_[l].job >= 0 && !PrepareTrial(l)) {
+        Finish(l);
+      }
+      Set(t_, l, lanes_[l].t);
+      Set(h_, l, lanes_[l].job >= 0 ? lanes_[l].trial_h : 0.0);
+    }
+    if constexpr (W == kAvx2Width) {
+      if (avx2_) return StagesAvx2();
+    }
+    Stages();
+  }
+
+  // The stages compiled for AVX2 (4 lanes in one register), chosen at run time where the CPU
+  // has it. No FMA (the target is "avx2" alone): the same bits as the baseline form.
+  DPTUNE_TARGET_AVX2 void StagesAvx2() { Stages(); }
+
+  DPTUNE_LANES_INLINE void Stages() {
+    const T t = t_, h = h_;
+    for (int i = 0; i < N; ++i) {
+      x_old_[i] = x_[i];
+      k1_[i] = f_[i];
+    }
+    const LoopCoefficients<T>& k = coefficients_;
+    for (int i = 0; i < N; ++i) stage_[i] = x_[i] + h * (a21 * k1_[i]);
+    lanes::ClosedLoopRhs<N>(k, T(t + h / 5.0), stage_, k2_);
+    for (int i = 0; i < N; ++i) stage_[i] = x_[i] + h * (a31 * k1_[i] + a32 * k2_[i]);
+    lanes::ClosedLoopRhs<N>(k, T(t + 3.0 * h / 10.0), stage_, k3_);
+    for (int i = 0; i < N; ++i) {
+      stage_[i] = x_[i] + h * (a41 * k1_[i] + a42 * k2_[i] + a43 * k3_[i]);
+    }
+    lanes::ClosedLoopRhs<N>(k, T(t + 4.0 * h / 5.0), stage_, k4_);
+    for (int i = 0; i < N; ++i) {
+      stage_[i] = x_[i] + h * (a51 * k1_[i] + a52 * k2_[i] + a53 * k3_[i] + a54 * k4_[i]);
+    }
+    lanes::ClosedLoopRhs<N>(k, T(t + 8.0 * h / 9.0), stage_, k5_);
+    for (int i = 0; i < N; ++i) {
+      stage_[i] = x_[i] + h * (a61 * k1_[i] + a62 * k2_[i] + a63 * k3_[i] + a64 * k4_[i] +
+                               a65 * k5_[i]);
+    }
+    lanes::ClosedLoopRhs<N>(k, T(t + h), stage_, k6_);
+    for (int i = 0; i < N; ++i) {
+      x_new_[i] = x_[i] + h * (b1 * k1_[i] + b3 * k3_[i] + b4 * k4_[i] + b5 * k5_[i] +
+                               b6 * k6_[i]);
+    }
+    lanes::ClosedLoopRhs<N>(k, T(t + h), x_new_, k7_);
+    // RMS error norm with weights atol + rtol max(|x_old|, |x_new|).
+    T sum{};
+    for (int i = 0; i < N; ++i) {
+      const T error = h * (e1 * k1_[i] + e3 * k3_[i] + e4 * k4_[i] + e5 * k5_[i] + e6 * k6_[i] +
+                           e7 * k7_[i]);
+      const T scale = atol_ + rtol_ * lanes::Max(lanes::Abs(x_[i]), lanes::Abs(x_new_[i]));
+      const T q = error / scale;
+      sum += q * q;
+    }
+    err_ = lanes::Map(T(sum / static_cast<double>(N)), [](double v) { return std::sqrt(v); });
+  }
+
+  // The rest of AdaptiveDriver::Step and Integrate's loop for lane l after a trial.
+  void AfterTrial(int l) {
+    Lane& lane = lanes_[l];
+    const double h = lane.trial_h;
+    const double err = Get(err_, l);
+    lane.result.rhs_evaluations += 6;
+    if (!(err <= 1.0)) {
+      lane.h = std::isfinite(err) ? h * std::max(0.2, 0.9 * std::pow(err, -0.2)) : h * 0.2;
+      lane.rejected = true;
+      ++lane.result.rejected_steps;
+      return;
+    }
+    double factor = 10.0;
+    if (err > 0.0) {
+      factor = lane.pi_beta > 0.0 ? 0.9 * std::pow(err, -(0.2 - 0.75 * lane.pi_beta)) *
+                                        std::pow(lane.err_prev, lane.pi_beta)
+                                  : 0.9 * std::pow(err, -0.2);
+    }
+    lane.err_prev = std::max(err, kErrPrevFloor);
+    factor = std::clamp(factor, 0.2, lane.rejected ? 1.0 : 10.0);
+    lane.t_prev = lane.t;
+    lane.t = lane.last ? lane.t_end : lane.t + h;
+    for (int i = 0; i < N; ++i) {
+      Set(x_[i], l, Get(x_new_[i], l));
+      Set(f_[i], l, Get(k7_[i], l));
+    }
+    lane.last_h = h;
+    lane.h = lane.last ? std::max(lane.h, h * factor) : h * factor;
+    ++lane.result.steps;
+    lane.in_step = false;
+    // Integrate: check the state, record, the running bound.
+    StateOf<N> x;
+    for (int i = 0; i < N; ++i) x[i] = Get(x_[i], l);
+    lane.result.status = internal::CheckState<N>(x, lane.spec->integrator.divergence_bound);
+    if (lane.result.status != EpisodeStatus::kOk) return Finish(l);
+    if (recorder_ != nullptr) recorder_->Emit(View{this});
+    const double value = x[lane.bound_state];
+    if (value < lane.running) {
+      ++lane.result.decreasing_steps;
+      lane.result.total_decrease += lane.running - value;
+    }
+    lane.running = value;
+    if (lane.running >= lane.bound) {
+      lane.result.status = EpisodeStatus::kPruned;
+      return Finish(l);
+    }
+    if (lane.t < lane.t_end) return;
+    ++lane.phase;
+    if (!BeginPhase(l)) Finish(l);
+  }
+
+  // Writes lane l's result and refills the lane.
+  void Finish(int l) {
+    Lane& lane = lanes_[l];
+    EpisodeResult& r = lane.result;
+    r.t_end = lane.t;
+    r.ise = Get(x_[kIse], l);
+    r.iae = Get(x_[kIae], l);
+    r.itae = Get(x_[kItae], l);
+    r.effort = Get(x_[kEffort], l) * lane.effort_scale;
+    if constexpr (N >= kSaturatedStateSize) {
+      for (int i = 0; i < 3; ++i) r.saturated_time_s[i] = Get(x_[kSaturatedTime + i], l);
+    }
+    if constexpr (N == kActuatorStateSize) {
+      for (int i = 0; i < 3; ++i) r.rate_limited_time_s[i] = Get(x_[kRateLimitedTime + i], l);
+    }
+    if (recorder_ != nullptr) {
+      // The trajectory was recorded into out_[job] directly; keep it.
+      r.trajectory = std::move(out_[static_cast<size_t>(lane.job)].trajectory);
+    }
+    out_[static_cast<size_t>(lane.job)] = std::move(r);
+    Fill(l);
+  }
+
+  std::span<const EpisodeJob> jobs_;
+  std::span<EpisodeResult> out_;
+  internal::Recorder<N>* recorder_ = nullptr;
+  size_t next_job_ = 0;
+  Lane lanes_[W];
+  LoopCoefficients<T> coefficients_;
+  bool allow_avx2_ = true;
+  bool avx2_ = false;  // W == kAvx2Width, allowed, and the CPU has AVX2
+  T t_{}, h_{}, rtol_{}, atol_{}, err_{};
+  T x_[N]{}, f_[N]{}, x_old_[N]{}, k1_[N]{}, k2_[N]{}, k3_[N]{}, k4_[N]{}, k5_[N]{}, k6_[N]{};
+  T k7_[N]{}, stage_[N]{}, x_new_[N]{};
+};
+
+template <int N, int W>
+void RunInLanes(std::span<const EpisodeJob> jobs, std::span<EpisodeResult> out,
+                bool allow_avx2) {
+  LaneIntegrator<N, W> integrator(allow_avx2);
+  integrator.Run(jobs, out);
+}
+
+// The state layout of an episode (types.hpp).
+int LayoutOf(const EpisodeSpec& spec) {
+  if (!spec.thrusters.any()) return kStateSize;
+  return spec.thrusters.HasDynamics() ? kActuatorStateSize : kSaturatedStateSize;
+}
+
+template <int N>
+void RunLayoutInLanes(std::span<const EpisodeJob> jobs, std::span<EpisodeResult> out,
+                      int width, bool allow_avx2) {
+  switch (width) {
+    case 1: return RunInLanes<N, 1>(jobs, out, allow_avx2);
+    case 2: return RunInLanes<N, 2>(jobs, out, allow_avx2);
+    case 4: return RunInLanes<N, 4>(jobs, out, allow_avx2);
+    default: return RunInLanes<N, 8>(jobs, out, allow_avx2);
+  }
+}
+
+template <int N>
+EpisodeResult RunOne(const EpisodeSpec& spec, const EpisodeOptions& options) {
+  const EpisodeJob job{&spec, options};
+  EpisodeResult result;
+  LaneIntegrator<N, 1> integrator;
+  if (options.record_trajectory) {
+    const ClosedLoop loop(spec);
+    internal::Recorder<N> recorder(loop, options, spec.scenario.t_final_s, &result.trajectory);
+    integrator.Run({&job, 1}, {&result, 1}, &recorder);
+  } else {
+    integrator.Run({&job, 1}, {&result, 1});
+  }
+  return result;
+}
+
+}  // namespace
+
+bool RunsInLanes(const EpisodeSpec& spec, const EpisodeOptions& options) {
+  return spec.integrator.kind == IntegratorKind::kDormandPrince && !options.record_trajectory;
+}
+
+namespace internal {
+
+EpisodeResult RunDormandPrince(const EpisodeSpec& spec, const EpisodeOptions& options) {
+  switch (LayoutOf(spec)) {
+    case kStateSize: return RunOne<kStateSize>(spec, options);
+    case kSaturatedStateSize: return RunOne<kSaturatedStateSize>(spec, options);
+    default: return RunOne<kActuatorStateSize>(spec, options);
+  }
+}
+
+std::vector<EpisodeResult> RunEpisodesInLanes(std::span<const EpisodeJob> jobs, int width,
+                                              bool allow_avx2) {
+  std::vector<EpisodeResult> results(jobs.size());
+  // Lanes hold episodes of one layout: one pass per layout.
+  for (int layout : {kStateSize, kSaturatedStateSize, kActuatorStateSize}) {
+    std::vector<EpisodeJob> laned;
+    std::vector<size_t> where;
+    for (size_t i = 0; i < jobs.size(); ++i) {
+      if (RunsInLanes(*jobs[i].spec, jobs[i].options) && LayoutOf(*jobs[i].spec) == layout) {
+        laned.push_back(jobs[i]);
+        where.push_back(i);
+      }
+    }
+    if (laned.empty()) continue;
+    std::vector<EpisodeResult> out(laned.size());
+    if (layout == kStateSize) {
+      RunLayoutInLanes<kStateSize>(laned, out, width, allow_avx2);
+    } else if (layout == kSaturatedStateSize) {
+      RunLayoutInLanes<kSaturatedStateSize>(laned, out, width, allow_avx2);
+    } else {
+      RunLayoutInLanes<kActuatorStateSize>(laned, out, width, allow_avx2);
+    }
+    for (size_t i = 0; i < laned.size(); ++i) results[where[i]] = std::move(out[i]);
+  }
+  for (size_t i = 0; i < jobs.size(); ++i) {
+    if (!RunsInLanes(*jobs[i].spec, jobs[i].options)) {
+      results[i] = RunEpisode(*jobs[i].spec, jobs[i].options);
+    }
+  }
+  return results;
+}
+
+}  // namespace internal
+
+int EpisodeLanes() { return HasAvx2() ? kAvx2Width : 2; }
+
+bool internal::HasAvx2Lanes() { return HasAvx2(); }
+
+std::vector<EpisodeResult> RunEpisodes(std::span<const EpisodeJob> jobs) {
+  return internal::RunEpisodesInLanes(jobs, EpisodeLanes());
+}
+
+}  // namespace dptune::sim

@@ -1,0 +1,92 @@
+#pragma once
+/// INTERNAL to worker/sim: W doubles in one value (GCC/Clang vector extensions; W = 1 is plain
+/// double), so that one template of the episode's arithmetic serves a single episode and W
+/// episodes in SIMD lanes. Every operation is per lane and IEEE-exact (+, -, *, /, sqrt,
+/// comparisons), and the library functions (sin, cos, fabs, pow) are called per lane, so lane i
+/// of a W-lane computation gives the same bits as the same computation on plain doubles. That
+/// holds only without floating-point contraction (an FMA in one form and not in the other):
+/// worker/sim builds with -ffp-contract=off.
+
+/// Every helper on lanes is always inlined: the AVX2 form of a trial step (episode_batch.cpp)
+/// then compiles them for AVX2 inside it, and no lane value crosses a call between code of
+/// different instruction sets (whose ABIs for them differ).
+#define DPTUNE_LANES_INLINE inline __attribute__((always_inline))
+
+namespace dptune::sim::lanes {
+
+typedef double V2 __attribute__((vector_size(16)));
+typedef double V4 __attribute__((vector_size(32)));
+typedef double V8 __attribute__((vector_size(64)));
+
+template <int W>
+struct LaneType;
+template <>
+struct LaneType<1> {
+  using type = double;
+};
+template <>
+struct LaneType<2> {
+  using type = V2;
+};
+template <>
+struct LaneType<4> {
+  using type = V4;
+};
+template <>
+struct LaneType<8> {
+  using type = V8;
+};
+template <int W>
+using Lanes = typename LaneType<W>::type;
+
+template <class T>
+inline constexpr int kWidth = sizeof(T) / sizeof(double);
+
+template <class T>
+DPTUNE_LANES_INLINE double Get(const T& v, int lane) {
+  if constexpr (kWidth<T> == 1) {
+    (void)lane;
+    return v;
+  } else {
+    return v[lane];
+  }
+}
+
+template <class T>
+DPTUNE_LANES_INLINE void Set(T& v, int lane, double value) {
+  if constexpr (kWidth<T> == 1) {
+    (void)lane;
+    v = value;
+  } else {
+    v[lane] = value;
+  }
+}
+
+template <class T>
+DPTUNE_LANES_INLINE T Splat(double value) {
+  if constexpr (kWidth<T> == 1) {
+    return value;
+  } else {
+    return T{} + value;
+  }
+}
+
+/// f applied to each lane (the library's scalar function: the same bits in every width).
+template <class T, class F>
+DPTUNE_LANES_INLINE T Map(const T& v, F f) {
+  if constexpr (kWidth<T> == 1) {
+    return f(v);
+  } else {
+    T out;
+    for (int i = 0; i < kWidth<T>; ++i) out[i] = f(v[i]);
+    return out;
+  }
+}
+
+/// a < b ? b : a per lane (std::max's rule).
+template <class T>
+DPTUNE_LANES_INLINE T Max(const T& a, const T& b) {
+  return a < b ? b : a;
+}
+
+}  // namespace dptune::sim::lanes
