@@ -184,8 +184,8 @@ DPTUNE_LANES_INLINE T Indicator(const T& a, const T& b) {
 template <int N, class T>
 DPTUNE_LANES_INLINE void ClosedLoopRhs(const LoopCoefficients<T>& k, const T& t, const T* x, T* dxdt) {
   static_assert(N == kStateSize || N == kSaturatedStateSize || N == kActuatorStateSize);
-  const T c = Map(x[kQ + 2], [](double psi) { return std::cos(psi); });
-  const T s = Map(x[kQ + 2], [](double psi) { return std::sin(psi); });
+  T c, s;
+  SinCos(x[kQ + 2], s, c);
   T e[3], nu[3], tau_cmd[3], tau[3];
   for (int i = 0; i < 3; ++i) e[i] = x[kQ + i] - k.setpoint[i];  // the law's Psi is not periodic
   MulMat(k.mass_inv, x + kP, nu);

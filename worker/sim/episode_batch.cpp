@@ -344,13 +344,11 @@ class LaneIntegrator {
     lane.h = lane.last ? std::max(lane.h, h * factor) : h * factor;
     ++lane.result.steps;
     lane.in_step = false;
-    // Integrate: check the state, record, the running bound.
-    StateOf<N> x;
-    for (int i = 0; i < N; ++i) x[i] = Get(x_[i], l);
-    lane.result.status = internal::CheckState<N>(x, lane.spec->integrator.divergence_bound);
+    // Integrate: check the state (internal::CheckState's rule), record, the running bound.
+    lane.result.status = CheckLane(l, lane.spec->integrator.divergence_bound);
     if (lane.result.status != EpisodeStatus::kOk) return Finish(l);
     if (recorder_ != nullptr) recorder_->Emit(View{this});
-    const double value = x[lane.bound_state];
+    const double value = Get(x_[lane.bound_state], l);
     if (value < lane.running) {
       ++lane.result.decreasing_steps;
       lane.result.total_decrease += lane.running - value;
@@ -363,6 +361,18 @@ class LaneIntegrator {
     if (lane.t < lane.t_end) return;
     ++lane.phase;
     if (!BeginPhase(l)) Finish(l);
+  }
+
+  // internal::CheckState on lane l's state: non-finite anywhere, else diverged where a dynamic
+  // state's magnitude exceeds the bound.
+  EpisodeStatus CheckLane(int l, double bound) const {
+    bool diverged = false;
+    for (int i = 0; i < N; ++i) {
+      const double v = Get(x_[i], l);
+      if (!std::isfinite(v)) return EpisodeStatus::kNonFinite;
+      if (i < kDynamicSize && std::abs(v) > bound) diverged = true;
+    }
+    return diverged ? EpisodeStatus::kDiverged : EpisodeStatus::kOk;
   }
 
   // Writes lane l's result and refills the lane.

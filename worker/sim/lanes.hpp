@@ -12,6 +12,8 @@
 /// different instruction sets (whose ABIs for them differ).
 #define DPTUNE_LANES_INLINE inline __attribute__((always_inline))
 
+#include <cmath>
+
 namespace dptune::sim::lanes {
 
 typedef double V2 __attribute__((vector_size(16)));
@@ -80,6 +82,22 @@ DPTUNE_LANES_INLINE T Map(const T& v, F f) {
     T out;
     for (int i = 0; i < kWidth<T>; ++i) out[i] = f(v[i]);
     return out;
+  }
+}
+
+/// sin and cos of each lane, by one sincos call per lane (glibc's, whose results are its sin's
+/// and cos's; one call costs about what one of them does).
+template <class T>
+DPTUNE_LANES_INLINE void SinCos(const T& v, T& s, T& c) {
+  if constexpr (kWidth<T> == 1) {
+    ::sincos(v, &s, &c);
+  } else {
+    for (int i = 0; i < kWidth<T>; ++i) {
+      double si, ci;
+      ::sincos(v[i], &si, &ci);
+      s[i] = si;
+      c[i] = ci;
+    }
   }
 }
 
