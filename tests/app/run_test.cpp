@@ -70,13 +70,14 @@ int InterruptedRun(const std::string& config, const std::string& out) {
             out.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
-  // Wait until some iterations are checkpointed, then interrupt.
+  // Wait until an iteration is checkpointed, then interrupt soon after (episodes in SIMD lanes
+  // made the runs short: a 300 ms wait let them finish first).
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (!fs::exists(out + "/checkpoint.textproto") &&
          std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
   ::kill(pid, SIGINT);
   int status = 0;
   ::waitpid(pid, &status, 0);
@@ -169,10 +170,10 @@ TEST(RunCliTest, FullDiskIsAClearErrorAtStart) {
 // --resume finishes it with the result of an uninterrupted run, bit for bit.
 TEST(RunCliTest, InterruptAndResumeGiveTheUninterruptedResult) {
   const std::string dir = FreshDir("run-signal");
-  // Long enough that the SIGINT (after 300 ms) lands mid-run; under a sanitizer an iteration is
-  // 10-30x slower (~0.8 s under ASan here), so an eighth of the iterations of 300 s episodes
-  // (~0.2 s each) still leaves a margin, and the final metrics cost a fifth.
-  const int iterations = kSanitized ? 15 : 120;
+  // Long enough that the SIGINT (50 ms after the first checkpoint) lands mid-run; under a
+  // sanitizer an iteration is 10-30x slower, so a sixth of the iterations of 300 s episodes
+  // still leaves a margin, and the final metrics cost a fifth.
+  const int iterations = kSanitized ? 40 : 240;
   const std::string config = WriteConfig(
       dir, "optimizer { max_iterations: " + std::to_string(iterations) +
                " max_stall_iterations: 1000 cache: false }",
@@ -200,9 +201,9 @@ scenario { t_final_s: 600 }
 cost { objectives: [ISE, EFFORT] }
 search { name: "kq1" lower: 0.01 upper: 10 }
 search { name: "kq3" lower: 0.01 upper: 10 }
-optimizer { swarm_size: 16 max_iterations: )" << (kSanitized ? 25 : 800) << R"( seed: 3 archive_size: 40 }
+optimizer { swarm_size: 16 max_iterations: )" << (kSanitized ? 60 : 800) << R"( seed: 3 archive_size: 40 }
 )";
-  ASSERT_NO_FATAL_FAILURE(RunWholeAndInterrupted(config, dir, kSanitized ? 25 : 800));
+  ASSERT_NO_FATAL_FAILURE(RunWholeAndInterrupted(config, dir, kSanitized ? 60 : 800));
 
   // A single-objective config is refused for this checkpoint, before anything is written.
   const std::string scalar = WriteConfig(dir, "optimizer { max_iterations: 3 }");
