@@ -1,8 +1,10 @@
 // Constraints on an episode (issue 16): each measure is the episode's own (checked against the
 // full-resolution outputs `simulate` reports), the violation follows its formula, and measuring
-// does not change the costs.
+// does not change the costs; a group of candidates (EvaluateCandidates) is answered as each alone.
+#include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -12,6 +14,7 @@
 #include "tests/support/config_text.hpp"
 #include "worker/candidate.hpp"
 #include "worker/episode_summary.hpp"
+#include "worker/sim/episode_batch.hpp"
 #include "worker/sim/gains.hpp"
 
 namespace dptune {
@@ -117,6 +120,52 @@ TEST(ConstraintsTest, MeasuringChangesNoCostAndOnlyACompleteEpisodeHasAViolation
       EvaluateCandidate(constrained, names, values, {0.5 * b.ise, sim::CostIntegral::kSquaredError});
   EXPECT_EQ(pruned.status, sim::EpisodeStatus::kPruned);
   EXPECT_EQ(pruned.violation, 0.0);
+}
+
+// EvaluateCandidates (a thread's group of jobs, in SIMD lanes where they can run there) answers
+// each job with the bits EvaluateCandidate gives it alone: constrained and plain jobs mixed, with
+// and without bounds, in any order.
+TEST(ConstraintsTest, AGroupOfCandidatesIsAnsweredAsEachAlone) {
+  const sim::EpisodeSpec plain = Spec(kLimited);
+  const sim::EpisodeSpec constrained =
+      Spec(std::string(kLimited) + "constraint { kind: THRUSTER_USAGE axis: X max: 1 }\n");
+  const std::vector<std::string> names = {"kq1", "kq2"};
+  const std::vector<std::vector<double>> values = {{3.0, 4.0}, {0.5, 9.0}, {7.0, 0.2}, {1.0, 1.0},
+                                                   {9.9, 9.9}};
+  std::vector<CandidateJob> jobs;
+  for (size_t i = 0; i < values.size(); ++i) {
+    for (const sim::EpisodeSpec* spec : {&plain, &constrained}) {
+      jobs.push_back({spec, values[i], {}});
+      jobs.push_back({spec, values[i], {500.0 + 100.0 * static_cast<double>(i),
+                                        sim::CostIntegral::kSquaredError}});
+    }
+  }
+  const std::vector<EpisodeOutcome> group = EvaluateCandidates(names, jobs);
+  ASSERT_EQ(group.size(), jobs.size());
+  int pruned = 0;
+  for (size_t i = 0; i < jobs.size(); ++i) {
+    const EpisodeOutcome alone = EvaluateCandidate(*jobs[i].base, names, jobs[i].values,
+                                                   jobs[i].bound);
+    EXPECT_EQ(group[i].status, alone.status) << i;
+    EXPECT_EQ(group[i].cost, alone.cost) << i;
+    EXPECT_EQ(group[i].ise, alone.ise) << i;
+    EXPECT_EQ(group[i].effort, alone.effort) << i;
+    EXPECT_EQ(group[i].violation, alone.violation) << i;
+    EXPECT_EQ(group[i].rhs_evaluations, alone.rhs_evaluations) << i;
+    pruned += alone.status == sim::EpisodeStatus::kPruned;
+  }
+  EXPECT_GT(pruned, 0);
+  EXPECT_TRUE(EvaluateCandidates(names, {}).empty());
+}
+
+TEST(ConstraintsTest, AThreadTakesItsShareOfJobsUpToTwiceTheLanes) {
+  const size_t most = 2 * static_cast<size_t>(sim::EpisodeLanes());
+  EXPECT_EQ(CandidateGroupSize(30, 2), std::min<size_t>(15, most));
+  EXPECT_EQ(CandidateGroupSize(3, 2), 2u);
+  EXPECT_EQ(CandidateGroupSize(1, 8), 1u);
+  EXPECT_EQ(CandidateGroupSize(0, 2), 1u);
+  EXPECT_EQ(CandidateGroupSize(1000, 1), most);
+  EXPECT_EQ(CandidateGroupSize(5, 0), std::min<size_t>(5, most));  // no threads counts as one
 }
 
 TEST(ConstraintsTest, AConstraintIsValidatedWhereItIsWritten) {

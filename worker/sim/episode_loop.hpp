@@ -15,12 +15,13 @@ namespace dptune::sim {
 
 template <int N>
 Vec3 ClosedLoop::Control(const StateOf<N>& x) const {
-  const Rotation rot(x[kQ + 2]);
+  double s = 0.0, c = 0.0;
+  lanes::SinCos(x[kQ + 2], s, c);  // as the right-hand side takes them
   const Vec3 e = x.template segment<3>(kQ) - setpoint_;
   double nu[3];
   lanes::MulMat(coefficients_.mass_inv, x.data() + kP, nu);
   Vec3 tau;
-  lanes::ControlLaw(coefficients_, rot.c, rot.s, e.data(), nu, x.data() + kZ3, tau.data());
+  lanes::ControlLaw(coefficients_, c, s, e.data(), nu, x.data() + kZ3, tau.data());
   return tau;
 }
 
