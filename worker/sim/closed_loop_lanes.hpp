@@ -127,8 +127,8 @@ DPTUNE_LANES_INLINE void RotateBack(const T& c, const T& s, const T* v, T* out) 
 /// Paper Eq. (10) as printed (ControlLawEq10 in controller.hpp; docs/controllers.md), given
 /// nu = M^-1 p: tau from e = q - q*, cos/sin of psi and z3.
 template <class T>
-DPTUNE_LANES_INLINE void ControlLaw(const LoopCoefficients<T>& k, const T& c, const T& s, const T* e,
-                       const T* nu, const T* z3, T* tau) {
+DPTUNE_LANES_INLINE void ControlLaw(const LoopCoefficients<T>& k, const T& c, const T& s,
+                                    const T* e, const T* nu, const T* z3, T* tau) {
   const T r = nu[2];  // yaw rate: T_dot = r dT/dpsi
   T grad[3], kq_grad[3], tt_grad[3], tt_kq_grad[3], q_dot[3], kq_c_q_dot[3], tt_kq_grad_dot[3];
   for (int i = 0; i < 3; ++i) grad[i] = k.c[i] * e[i];  // grad_z1 Psi = C e
@@ -182,7 +182,8 @@ DPTUNE_LANES_INLINE T Indicator(const T& a, const T& b) {
 /// without thruster limits, kSaturatedStateSize with force limits only, kActuatorStateSize with
 /// actuator dynamics.
 template <int N, class T>
-DPTUNE_LANES_INLINE void ClosedLoopRhs(const LoopCoefficients<T>& k, const T& t, const T* x, T* dxdt) {
+DPTUNE_LANES_INLINE void ClosedLoopRhs(const LoopCoefficients<T>& k, const T& t, const T* x,
+                                       T* dxdt) {
   static_assert(N == kStateSize || N == kSaturatedStateSize || N == kActuatorStateSize);
   T c, s;
   SinCos(x[kQ + 2], s, c);
@@ -240,7 +241,9 @@ DPTUNE_LANES_INLINE void ClosedLoopRhs(const LoopCoefficients<T>& k, const T& t,
   dxdt[kItae] = t * abs_sum;
   dxdt[kEffort] = tau[0] * tau[0] + tau[1] * tau[1] + tau[2] * tau[2];
   if constexpr (N >= kSaturatedStateSize) {
-    for (int i = 0; i < 3; ++i) dxdt[kSaturatedTime + i] = Indicator(Abs(tau_cmd[i]), k.max_force[i]);
+    for (int i = 0; i < 3; ++i) {
+      dxdt[kSaturatedTime + i] = Indicator(Abs(tau_cmd[i]), k.max_force[i]);
+    }
   }
   if constexpr (N == kActuatorStateSize) {
     for (int i = 0; i < 3; ++i) {

@@ -1,4 +1,4 @@
-// Dormand-Prince episodes of the plain 13-state layout in SIMD lanes (episode_batch.hpp). The
+// Dormand-Prince episodes of every state layout in SIMD lanes (episode_batch.hpp). The
 // step control is AdaptiveDriver's (integrators.hpp) and the episode loop Integrate's
 // (episode_loop.hpp), per lane; the trial step's stages, right-hand sides and error norm are
 // vector operations over all lanes.
@@ -44,7 +44,6 @@ using namespace dormand_prince;  // the tableau (integrators.hpp)
 struct Lane {
   int job = -1;  // -1: idle (its trial steps are computed and ignored)
   const EpisodeSpec* spec = nullptr;
-  const EpisodeOptions* options = nullptr;
   LoopCoefficients<double> own;  // this lane's coefficients, for its one-lane evaluations
   EpisodeResult result;
   // Step control.
@@ -138,7 +137,6 @@ class LaneIntegrator {
     lane = Lane{};
     lane.job = static_cast<int>(j);
     lane.spec = &spec;
-    lane.options = &options;
     lane.own = ClosedLoop(spec).coefficients();
     coefficients_.SetLane(l, lane.own);
     const IntegratorParams& ip = spec.integrator;

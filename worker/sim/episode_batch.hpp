@@ -1,8 +1,9 @@
 #pragma once
 /// Many episodes at once: the Dormand-Prince episodes of a batch run EpisodeLanes() at a time in
-/// SIMD lanes (of one state layout each) (one vector operation advances every lane's trial step), each lane with
-/// its own step sizes, rejections, phases, bound and end, so each result is the bits RunEpisode
-/// gives for it alone, whatever else is in the batch (docs/benchmarks.md, "Episodes in lanes").
+/// SIMD lanes, those of one state layout together. One vector operation advances every lane's
+/// trial step; each lane keeps its own step sizes, rejections, phases, bound and end, so each
+/// result is the bits RunEpisode gives for it alone, whatever else is in the batch
+/// (docs/benchmarks.md, "Episodes in lanes").
 
 #include <span>
 #include <vector>

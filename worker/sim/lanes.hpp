@@ -2,7 +2,7 @@
 /// INTERNAL to worker/sim: W doubles in one value (GCC/Clang vector extensions; W = 1 is plain
 /// double), so that one template of the episode's arithmetic serves a single episode and W
 /// episodes in SIMD lanes. Every operation is per lane and IEEE-exact (+, -, *, /, sqrt,
-/// comparisons), and the library functions (sin, cos, fabs, pow) are called per lane, so lane i
+/// comparisons), and the library functions (sincos, fabs, pow) are called per lane, so lane i
 /// of a W-lane computation gives the same bits as the same computation on plain doubles. That
 /// holds only without floating-point contraction (an FMA in one form and not in the other):
 /// worker/sim builds with -ffp-contract=off.
