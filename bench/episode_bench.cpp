@@ -171,6 +171,46 @@ void BM_SeaStatesSea4InLanes(benchmark::State& state) {
   RunBatch(state, std::vector<dptune::sim::EpisodeSpec>(16, SeaStatesCase("sea4", false)));
 }
 BENCHMARK(BM_SeaStatesSea4InLanes)->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond);
+void BM_SeaStatesCalmInLanes(benchmark::State& state) {
+  RunBatch(state, std::vector<dptune::sim::EpisodeSpec>(16, SeaStatesCase("calm", false)));
+}
+BENCHMARK(BM_SeaStatesCalmInLanes)->Arg(1)->Arg(4)->Unit(benchmark::kMillisecond);
+
+// DOP853 (integrator { kind: DOP853 }, docs/sea-states.md, "DOP853"). "AtSea": the setting
+// given there for sea states, DOP853 with PI control at atol 1e-7 (as accurate as
+// Dormand-Prince's defaults, tests/worker/sim/episode_batch_test.cpp), on every case of the
+// config, calm included; "Dop853": DOP853 at the paper's own tolerances.
+dptune::sim::EpisodeSpec AtSea(dptune::sim::EpisodeSpec spec) {
+  spec.integrator.kind = dptune::sim::IntegratorKind::kDop853;
+  spec.integrator.atol = 1e-7;
+  spec.integrator.step_control = dptune::sim::StepControl::kProportionalIntegral;
+  return spec;
+}
+void RunCaseAtSeaInLanes(benchmark::State& state, const std::string& name) {
+  RunBatch(state, std::vector<dptune::sim::EpisodeSpec>(16, AtSea(SeaStatesCase(name, false))));
+}
+void BM_SeaStatesCalmAtSeaInLanes(benchmark::State& state) { RunCaseAtSeaInLanes(state, "calm"); }
+BENCHMARK(BM_SeaStatesCalmAtSeaInLanes)->Arg(1)->Arg(4)->Unit(benchmark::kMillisecond);
+void BM_SeaStatesSea3AtSeaInLanes(benchmark::State& state) { RunCaseAtSeaInLanes(state, "sea3"); }
+BENCHMARK(BM_SeaStatesSea3AtSeaInLanes)->Arg(1)->Arg(4)->Unit(benchmark::kMillisecond);
+void BM_SeaStatesSea4AtSeaInLanes(benchmark::State& state) { RunCaseAtSeaInLanes(state, "sea4"); }
+BENCHMARK(BM_SeaStatesSea4AtSeaInLanes)->Arg(1)->Arg(4)->Unit(benchmark::kMillisecond);
+void BM_PaperSwarmDop853InLanes(benchmark::State& state) {
+  std::vector<dptune::sim::EpisodeSpec> specs = SwarmOfPaperEpisodes();
+  for (auto& spec : specs) spec.integrator.kind = dptune::sim::IntegratorKind::kDop853;
+  RunBatch(state, specs);
+}
+BENCHMARK(BM_PaperSwarmDop853InLanes)->Arg(4)->Unit(benchmark::kMillisecond);
+// One at a time, with its counters: from the table and evaluated directly (the same steps: the
+// table's spline, whose second derivative jumps at its nodes, does not cost DOP853 steps).
+void BM_SeaStatesSea4AtSea(benchmark::State& state) {
+  RunCase(state, AtSea(SeaStatesCase("sea4", false)));
+}
+BENCHMARK(BM_SeaStatesSea4AtSea)->Unit(benchmark::kMicrosecond);
+void BM_SeaStatesSea4AtSeaDirect(benchmark::State& state) {
+  RunCase(state, AtSea(SeaStatesCase("sea4", true)));
+}
+BENCHMARK(BM_SeaStatesSea4AtSeaDirect)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -426,10 +426,12 @@ Status ConvertConstraints(const pb::RunConfig& config, const Checker& check,
 Status ConvertIntegrator(const pb::Integrator& in, double t_final, const Checker& check,
                          sim::IntegratorParams& out) {
   if (in.kind() == pb::RK4) out.kind = sim::IntegratorKind::kRk4;
+  if (in.kind() == pb::DOP853) out.kind = sim::IntegratorKind::kDop853;
   if (in.step_control() == pb::PI_CONTROL) {
     if (out.kind == sim::IntegratorKind::kRk4) {
       return check.Fail("integrator.step_control", "PI_CONTROL",
-                        "only for kind DORMAND_PRINCE (RK4 takes fixed steps of dt)");
+                        "only for the adaptive kinds DORMAND_PRINCE and DOP853 (RK4 takes "
+                        "fixed steps of dt)");
     }
     out.step_control = sim::StepControl::kProportionalIntegral;
   }
@@ -511,7 +513,7 @@ bool IsUtf8(std::string_view s) {
 
 // proto3 enums are open and strings are bytes to the text parser: `kind: 77` and a name with
 // invalid UTF-8 both parse. One walk over every field set refuses both, naming the field
-// ("cases[1].integrator.kind = 77: not a value of IntegratorKind (DORMAND_PRINCE, RK4)").
+// ("cases[1].integrator.kind = 77: not a value of IntegratorKind (DORMAND_PRINCE, RK4, DOP853)").
 Status CheckFieldValues(const google::protobuf::Message& message, const std::string& path,
                         const std::string& source) {
   using google::protobuf::FieldDescriptor;

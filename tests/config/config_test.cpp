@@ -27,6 +27,16 @@ std::string EpisodeError(const std::string& text) {
   return spec.status().message();
 }
 
+// The episode a valid config gives (a test failure where it is not).
+sim::EpisodeSpec EpisodeOf(const std::string& text) {
+  auto config = ParseConfigText(text, "t.textproto");
+  EXPECT_TRUE(config.ok()) << config.status().message();
+  if (!config.ok()) return {};
+  auto spec = ToEpisodeSpec(*config, "t.textproto");
+  EXPECT_TRUE(spec.ok()) << spec.status().message();
+  return spec.ok() ? *spec : sim::EpisodeSpec{};
+}
+
 std::string SearchError(const std::string& text) {
   auto config = ParseConfigText(text, "test.textproto");
   if (!config.ok()) return config.status().message();
@@ -197,7 +207,8 @@ TEST(ConfigTest, StepRules) {
   EXPECT_THAT(EpisodeError("integrator { divergence_bound: 0 }"),
               HasSubstr("integrator.divergence_bound = 0: must be > 0"));
   EXPECT_THAT(EpisodeError("integrator { kind: RK4 step_control: PI_CONTROL }"),
-              HasSubstr("integrator.step_control = PI_CONTROL: only for kind DORMAND_PRINCE"));
+              HasSubstr("integrator.step_control = PI_CONTROL: only for the adaptive kinds "
+                        "DORMAND_PRINCE and DOP853"));
   EXPECT_THAT(EpisodeError("integrator { step_control: 9 }"),
               HasSubstr("integrator.step_control = 9: not a value of StepControl"));
 }
@@ -214,6 +225,24 @@ TEST(ConfigTest, StepControlIsReadForDormandPrince) {
     ASSERT_TRUE(spec.ok()) << spec.status().message();
     EXPECT_EQ(spec->integrator.step_control, control) << text;
   }
+}
+
+TEST(ConfigTest, IntegratorKindsAreRead) {
+  EXPECT_EQ(EpisodeOf("").integrator.kind, sim::IntegratorKind::kDormandPrince);
+  EXPECT_EQ(EpisodeOf("integrator { kind: DORMAND_PRINCE }").integrator.kind,
+            sim::IntegratorKind::kDormandPrince);
+  EXPECT_EQ(EpisodeOf("integrator { kind: RK4 }").integrator.kind, sim::IntegratorKind::kRk4);
+  const sim::IntegratorParams dop853 =
+      EpisodeOf("integrator { kind: DOP853 rtol: 1e-7 atol: 1e-8 max_step_size_s: 3 }")
+          .integrator;
+  EXPECT_EQ(dop853.kind, sim::IntegratorKind::kDop853);
+  EXPECT_EQ(dop853.rtol, 1e-7);
+  EXPECT_EQ(dop853.atol, 1e-8);
+  EXPECT_EQ(dop853.max_step_s, 3.0);
+  EXPECT_STREQ(sim::ToString(dop853.kind), "dop853");
+  EXPECT_EQ(EpisodeOf("integrator { kind: DOP853 step_control: PI_CONTROL }")
+                .integrator.step_control,
+            sim::StepControl::kProportionalIntegral);
 }
 
 TEST(ConfigTest, DisturbancePhaseRules) {

@@ -30,6 +30,12 @@ struct LoopCoefficients {
   bool any_wrap = false;
   const DisturbancePhase* phase[kWidth<T>];
   bool any_phase = false;
+  // The phases' tables (SampledSinusoids), laid out for AddDisturbance's look-up in the lanes:
+  // where a lane has a phase with a table, its span, grid and constant; elsewhere zeros.
+  bool all_tabled = false;  // every lane with a phase has a table
+  Mask<T> phase_mask{};     // the lanes with a phase (W > 1)
+  T table_t0{}, table_t1{}, table_inverse_step{}, phase_constant[3]{};
+  const SampledSinusoids* table[kWidth<T>];
 
   /// Lane `lane` from one episode's terms (SetPhase separately).
   void SetLane(int lane, const ControllerTerms& terms, const Vec3& setpoint_q,
@@ -88,17 +94,92 @@ struct LoopCoefficients {
 
   void SetPhase(int lane, const DisturbancePhase* p) {
     phase[lane] = p;
+    table[lane] = p != nullptr ? p->sampled.get() : nullptr;
+    const SampledSinusoids* sampled = table[lane];
+    Set(table_t0, lane, sampled != nullptr ? sampled->t0() : 0.0);
+    Set(table_t1, lane, sampled != nullptr ? sampled->t1() : 0.0);
+    Set(table_inverse_step, lane, sampled != nullptr ? sampled->inverse_step() : 0.0);
+    for (int i = 0; i < 3; ++i) Set(phase_constant[i], lane, p != nullptr ? p->constant[i] : 0.0);
+    if constexpr (kWidth<T> > 1) phase_mask[lane] = p != nullptr ? -1 : 0;
     any_phase = false;
-    for (const DisturbancePhase* q : phase) any_phase = any_phase || q != nullptr;
+    all_tabled = true;
+    for (int l = 0; l < kWidth<T>; ++l) {
+      any_phase = any_phase || phase[l] != nullptr;
+      all_tabled = all_tabled && (phase[l] == nullptr || table[l] != nullptr);
+    }
   }
 
   LoopCoefficients() {
     for (int l = 0; l < kWidth<T>; ++l) {
       wrap_heading[l] = false;
       phase[l] = nullptr;
+      table[l] = nullptr;
     }
   }
 };
+
+/// p_dot += T(psi)^T b(t) on the lanes with a disturbance phase (Disturbance::Evaluate's b, the
+/// earth-frame load turned into the body frame). Where every such lane's table covers its t, the
+/// tables' cubics are evaluated in the lanes (SampledSinusoids::At's arithmetic, operation for
+/// operation); otherwise lane by lane. The same bits either way.
+template <class T>
+DPTUNE_LANES_INLINE void AddDisturbance(const LoopCoefficients<T>& k, const T& t, const T& c,
+                                        const T& s, T* p_dot) {
+  constexpr int W = kWidth<T>;
+  if constexpr (W > 1) {
+    // Every lane with a phase has a table that covers its t (SampledSinusoids::Covers).
+    const Mask<T> covered = (t >= k.table_t0) & (t <= k.table_t1);
+    bool tabled = k.all_tabled;
+    for (int l = 0; l < W; ++l) tabled = tabled && (covered[l] != 0 || k.phase[l] == nullptr);
+    if (tabled) {
+      // SampledSinusoids::At, lane by lane where it indexes, in the lanes where it computes.
+      // Lanes without a phase read zeros and are masked out.
+      static constexpr double kZeros[12] = {};
+      const T u = (t - k.table_t0) * k.table_inverse_step;
+      T fraction{};
+      const double* a[W];
+      for (int l = 0; l < W; ++l) {
+        a[l] = kZeros;
+        if (k.table[l] == nullptr) continue;
+        double fl;
+        a[l] = k.table[l]->Node(u[l], fl);
+        fraction[l] = fl;
+      }
+      T node[12];
+      for (int j = 0; j < 12; ++j) {
+        if constexpr (W == 2) {
+          node[j] = T{a[0][j], a[1][j]};
+        } else if constexpr (W == 4) {
+          node[j] = T{a[0][j], a[1][j], a[2][j], a[3][j]};
+        } else {
+          for (int l = 0; l < W; ++l) node[j][l] = a[l][j];
+        }
+      }
+      const T f2 = fraction * fraction, r = 1.0 - fraction;
+      const T r2 = r * r;
+      const T h00 = (1.0 + 2.0 * fraction) * r2, h10 = fraction * r2,
+              h01 = f2 * (3.0 - 2.0 * fraction), h11 = -f2 * r;
+      T b[3];
+      for (int i = 0; i < 3; ++i) {
+        b[i] = k.phase_constant[i] +
+               (h00 * node[i] + h10 * node[3 + i] + h01 * node[6 + i] + h11 * node[9 + i]);
+      }
+      const Mask<T>& mask = k.phase_mask;
+      p_dot[0] = Blend(mask, T(p_dot[0] + (c * b[0] + s * b[1])), p_dot[0]);
+      p_dot[1] = Blend(mask, T(p_dot[1] + (-s * b[0] + c * b[1])), p_dot[1]);
+      p_dot[2] = Blend(mask, T(p_dot[2] + b[2]), p_dot[2]);
+      return;
+    }
+  }
+  for (int l = 0; l < W; ++l) {
+    if (k.phase[l] == nullptr) continue;
+    const Vec3 b = Disturbance::Evaluate(*k.phase[l], Get(t, l));
+    const double cl = Get(c, l), sl = Get(s, l);
+    Set(p_dot[0], l, Get(p_dot[0], l) + (cl * b.x() + sl * b.y()));
+    Set(p_dot[1], l, Get(p_dot[1], l) + (-sl * b.x() + cl * b.y()));
+    Set(p_dot[2], l, Get(p_dot[2], l) + b.z());
+  }
+}
 
 /// m v for a row-major 3x3 m.
 template <class T>
@@ -207,16 +288,7 @@ DPTUNE_LANES_INLINE void ClosedLoopRhs(const LoopCoefficients<T>& k, const T& t,
   T d_nu[3];
   MulMat(k.damping, nu, d_nu);
   for (int i = 0; i < 3; ++i) dxdt[kP + i] = -d_nu[i] + tau[i];
-  if (k.any_phase) {
-    for (int l = 0; l < kWidth<T>; ++l) {
-      if (k.phase[l] == nullptr) continue;
-      const Vec3 b = Disturbance::Evaluate(*k.phase[l], Get(t, l));
-      const double cl = Get(c, l), sl = Get(s, l);
-      Set(dxdt[kP], l, Get(dxdt[kP], l) + (cl * b.x() + sl * b.y()));
-      Set(dxdt[kP + 1], l, Get(dxdt[kP + 1], l) + (-sl * b.x() + cl * b.y()));
-      Set(dxdt[kP + 2], l, Get(dxdt[kP + 2], l) + b.z());
-    }
-  }
+  if (k.any_phase) AddDisturbance(k, t, c, s, dxdt + kP);
   // Update law (11): z3_dot = -T^T C e.
   T ce[3], tt_ce[3];
   for (int i = 0; i < 3; ++i) ce[i] = k.c[i] * e[i];

@@ -50,20 +50,34 @@ class SampledSinusoids {
   bool Covers(double t) const { return t >= t0_ && t <= t1_; }
   /// The interpolated sum at t. Precondition: Covers(t).
   Vec3 At(double t) const {
-    const double u = (t - t0_) * inverse_step_;
-    int64_t k = static_cast<int64_t>(u);
-    if (k >= intervals_) k = intervals_ - 1;
-    const double s = u - static_cast<double>(k);
+    double s;
+    const double* a = Locate(t, s);
+    const double* b = a + 6;
     const double s2 = s * s, r = 1.0 - s;
     const double r2 = r * r;
     const double h00 = (1.0 + 2.0 * s) * r2, h10 = s * r2, h01 = s2 * (3.0 - 2.0 * s),
                  h11 = -s2 * r;
-    const double* a = nodes_.data() + 6 * k;  // value[3], h * derivative[3] at node k, then k + 1
-    const double* b = a + 6;
     return {h00 * a[0] + h10 * a[3] + h01 * b[0] + h11 * b[3],
             h00 * a[1] + h10 * a[4] + h01 * b[1] + h11 * b[4],
             h00 * a[2] + h10 * a[5] + h01 * b[2] + h11 * b[5]};
   }
+  /// The interval At(t) interpolates on: its first node's 6 numbers (value[3], h * derivative[3];
+  /// the next node's follow) and, in s, where t lies in it (0..1). Precondition: Covers(t).
+  const double* Locate(double t, double& s) const {
+    const double u = (t - t0_) * inverse_step_;
+    return Node(u, s);
+  }
+  /// Locate's second half, from u = (t - t0) * inverse_step: for the lanes' form of At
+  /// (closed_loop_lanes.hpp), which computes u in the lanes and must do At's arithmetic.
+  const double* Node(double u, double& s) const {
+    int64_t k = static_cast<int64_t>(u);
+    if (k >= intervals_) k = intervals_ - 1;
+    s = u - static_cast<double>(k);
+    return nodes_.data() + 6 * k;
+  }
+  double t0() const { return t0_; }
+  double t1() const { return t1_; }
+  double inverse_step() const { return inverse_step_; }
   double step() const { return step_; }
   int64_t intervals() const { return intervals_; }
   /// Phasor steps it took to build (nodes x distinct (frequency, phase) pairs).

@@ -17,6 +17,8 @@ const char* ToString(IntegratorKind kind) {
       return "dormand_prince";
     case IntegratorKind::kRk4:
       return "rk4";
+    case IntegratorKind::kDop853:
+      return "dop853";
   }
   return "?";
 }
@@ -94,11 +96,9 @@ template Vec3 ClosedLoop::Control<kStateSize>(const StateOf<kStateSize>&) const;
 template Vec3 ClosedLoop::Applied<kStateSize>(const StateOf<kStateSize>&) const;
 
 EpisodeResult RunEpisode(const EpisodeSpec& spec, const EpisodeOptions& options) {
-  // A Dormand-Prince episode is the one-lane form of RunEpisodes (episode_batch.hpp), so that it
-  // gives the same bits alone and in a batch.
-  if (spec.integrator.kind == IntegratorKind::kDormandPrince) {
-    return internal::RunDormandPrince(spec, options);
-  }
+  // An adaptive (Dormand-Prince, DOP853) episode is the one-lane form of RunEpisodes
+  // (episode_batch.hpp), so that it gives the same bits alone and in a batch.
+  if (spec.integrator.kind != IntegratorKind::kRk4) return internal::RunAdaptive(spec, options);
   if (spec.thrusters.any()) return internal::RunWithThrusters(spec, options);
   return internal::RunWithLayout<kStateSize>(spec, options);
 }

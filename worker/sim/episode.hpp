@@ -17,7 +17,9 @@
 
 namespace dptune::sim {
 
-enum class IntegratorKind { kDormandPrince, kRk4 };
+/// Dormand-Prince 5(4) (as MATLAB's ode45), classical RK4 with a fixed step, or Hairer's DOP853
+/// (order 8, integrators.hpp), adaptive with the same error norm and tolerances.
+enum class IntegratorKind { kDormandPrince, kRk4, kDop853 };
 const char* ToString(IntegratorKind kind);
 
 /// The most steps an episode may be given (integrator.max_steps): at ~1 µs a step, about 100 s
@@ -30,11 +32,11 @@ const char* ToString(StepControl control);  ///< "I", "PI"
 
 struct IntegratorParams {
   IntegratorKind kind = IntegratorKind::kDormandPrince;
-  StepControl step_control = StepControl::kIntegral;  ///< Dormand-Prince only
+  StepControl step_control = StepControl::kIntegral;  ///< the adaptive methods only
   double rtol = 1e-6;
   double atol = 1e-9;
   double dt = 0.01;          ///< RK4 step [s]
-  double max_step_s = 0.0;   ///< Dormand-Prince largest step [s]; 0 = T_f / 10
+  double max_step_s = 0.0;   ///< adaptive methods' largest step [s]; 0 = T_f / 10
   int64_t max_steps = 1'000'000;  ///< at most kMaxIntegratorSteps
   double divergence_bound = 1e6;  ///< any |q|, |p| or |z3| above this ends the episode
 };

@@ -1,8 +1,9 @@
 #pragma once
-/// Many episodes at once: the Dormand-Prince episodes of a batch run EpisodeLanes() at a time in
-/// SIMD lanes, those of one state layout together. One vector operation advances every lane's
-/// trial step; each lane keeps its own step sizes, rejections, phases, bound and end, so each
-/// result is the bits RunEpisode gives for it alone, whatever else is in the batch
+/// Many episodes at once: the adaptive (Dormand-Prince, DOP853) episodes of a batch run
+/// EpisodeLanes() at a time in SIMD lanes, those of one state layout and method together. One
+/// vector operation advances every lane's trial step; each lane keeps its own step sizes,
+/// rejections, phases, bound and end, so each result is the bits RunEpisode gives for it alone,
+/// whatever else is in the batch
 /// (docs/benchmarks.md, "Episodes in lanes").
 
 #include <span>
@@ -22,7 +23,8 @@ struct EpisodeJob {
   EpisodeOptions options;
 };
 
-/// Whether RunEpisodes takes such an episode into lanes: Dormand-Prince and no trajectory. The
+/// Whether RunEpisodes takes such an episode into lanes: Dormand-Prince or DOP853, and no
+/// trajectory. The
 /// others (RK4, recorded) run one by one (RunEpisode), with the same results either way.
 bool RunsInLanes(const EpisodeSpec& spec, const EpisodeOptions& options);
 
@@ -31,9 +33,9 @@ std::vector<EpisodeResult> RunEpisodes(std::span<const EpisodeJob> jobs);
 
 namespace internal {
 
-/// A Dormand-Prince episode (with its trajectory when options ask): the one-lane form of
-/// RunEpisodes' arithmetic, what RunEpisode runs.
-EpisodeResult RunDormandPrince(const EpisodeSpec& spec, const EpisodeOptions& options);
+/// A Dormand-Prince or DOP853 episode (with its trajectory when options ask): the one-lane form
+/// of RunEpisodes' arithmetic, what RunEpisode runs.
+EpisodeResult RunAdaptive(const EpisodeSpec& spec, const EpisodeOptions& options);
 /// RunEpisodes' lanes at another width (1, 2, 4 or 8), for tests and benchmarks; the same bits.
 /// Width 4 takes the AVX2 form where the CPU has it and allow_avx2, the baseline one elsewhere.
 std::vector<EpisodeResult> RunEpisodesInLanes(std::span<const EpisodeJob> jobs, int width,

@@ -19,24 +19,32 @@ namespace dptune::sim::lanes {
 typedef double V2 __attribute__((vector_size(16)));
 typedef double V4 __attribute__((vector_size(32)));
 typedef double V8 __attribute__((vector_size(64)));
+/// Lane masks of the same widths: all bits set in a lane where true.
+typedef long long M2 __attribute__((vector_size(16)));
+typedef long long M4 __attribute__((vector_size(32)));
+typedef long long M8 __attribute__((vector_size(64)));
 
 template <int W>
 struct LaneType;
 template <>
 struct LaneType<1> {
   using type = double;
+  using mask = long long;  // unused: one lane needs no blend
 };
 template <>
 struct LaneType<2> {
   using type = V2;
+  using mask = M2;
 };
 template <>
 struct LaneType<4> {
   using type = V4;
+  using mask = M4;
 };
 template <>
 struct LaneType<8> {
   using type = V8;
+  using mask = M8;
 };
 template <int W>
 using Lanes = typename LaneType<W>::type;
@@ -99,6 +107,17 @@ DPTUNE_LANES_INLINE void SinCos(const T& v, T& s, T& c) {
       c[i] = ci;
     }
   }
+}
+
+/// A lane mask of T's width (W > 1).
+template <class T>
+using Mask = typename LaneType<kWidth<T>>::mask;
+
+/// where the mask is set, a; elsewhere b; bit for bit (no arithmetic on either).
+template <class T>
+DPTUNE_LANES_INLINE T Blend(const Mask<T>& mask, const T& a, const T& b) {
+  return reinterpret_cast<T>((reinterpret_cast<Mask<T>>(a) & mask) |
+                             (reinterpret_cast<Mask<T>>(b) & ~mask));
 }
 
 /// a < b ? b : a per lane (std::max's rule).

@@ -39,6 +39,20 @@ void ExpectSameResult(const EpisodeResult& a, const EpisodeResult& b, const std:
   EXPECT_TRUE(SameBits(a.total_decrease, b.total_decrease)) << what;
 }
 
+EpisodeSpec WithDop853(EpisodeSpec spec) {
+  spec.integrator.kind = IntegratorKind::kDop853;
+  return spec;
+}
+
+// docs/sea-states.md's setting for episodes at sea: integrator { kind: DOP853 atol: 1e-7
+// step_control: PI_CONTROL } (rtol stays 1e-6).
+EpisodeSpec AtSea(EpisodeSpec spec) {
+  spec = WithDop853(spec);
+  spec.integrator.atol = 1e-7;
+  spec.integrator.step_control = StepControl::kProportionalIntegral;
+  return spec;
+}
+
 std::vector<ScenarioSpec> SeaStateScenarios() {
   auto scoring = LoadScoring(std::string(DPTUNE_SOURCE_DIR) + "/configs/sea-states.textproto");
   EXPECT_TRUE(scoring.ok()) << scoring.status().message();
@@ -106,8 +120,18 @@ std::vector<EpisodeSpec> MixedSpecs() {
   actuators.thrusters.max_rate = {0.01, 0.01, 0.002};
   actuators.thrusters.time_constant_s = 2.0;
   specs.push_back(actuators);
+  // DOP853: the paper's episode, a step change of b(t), actuator dynamics, divergence, the step
+  // limit, PI control; the sea states with the setting docs/sea-states.md gives for them.
+  for (EpisodeSpec s : {EpisodeSpec{}, step, actuators, diverging, limited, pi}) {
+    s.integrator.kind = IntegratorKind::kDop853;
+    specs.push_back(s);
+  }
+  for (const ScenarioSpec& scenario : SeaStateScenarios()) {
+    specs.push_back(AtSea(scenario.episode));
+  }
   return specs;
 }
+
 
 TEST(EpisodeBatchTest, EveryLaneGivesTheBitsOfItsEpisodeAloneAtEveryWidth) {
   const std::vector<EpisodeSpec> specs = MixedSpecs();
@@ -178,17 +202,34 @@ TEST(EpisodeBatchTest, RunsInLanesOnlyWhatItCan) {
   EXPECT_FALSE(RunsInLanes(spec, recorded));
   spec.thrusters.max_force = {1.0, 0.0, 0.0};
   EXPECT_TRUE(RunsInLanes(spec, {}));
+  spec.integrator.kind = IntegratorKind::kDop853;
+  EXPECT_TRUE(RunsInLanes(spec, {}));
   spec.integrator.kind = IntegratorKind::kRk4;
   EXPECT_FALSE(RunsInLanes(spec, {}));
 }
 
 TEST(EpisodeBatchTest, TheRecordedEpisodeIsTheBitsOfTheUnrecordedOne) {
-  for (const ScenarioSpec& scenario : SeaStateScenarios()) {
+  std::vector<ScenarioSpec> scenarios = SeaStateScenarios();
+  for (size_t i = 0, n = scenarios.size(); i < n; ++i) {
+    scenarios.push_back(scenarios[i]);
+    scenarios.back().name += " (DOP853)";
+    scenarios.back().episode = WithDop853(scenarios[i].episode);
+  }
+  for (const ScenarioSpec& scenario : scenarios) {
     EpisodeOptions recorded;
     recorded.record_trajectory = true;
     recorded.sample_interval_s = 0.5;
     const EpisodeResult with = RunEpisode(scenario.episode, recorded);
-    const EpisodeResult without = RunEpisode(scenario.episode);
+    EpisodeResult without = RunEpisode(scenario.episode);
+    if (scenario.episode.integrator.kind == IntegratorKind::kDop853) {
+      // DOP853's continuous extension takes 3 more right-hand sides on each accepted step with
+      // a sample in it (most; not the first, short ones), counted as SciPy counts them.
+      const int64_t extra = with.rhs_evaluations - without.rhs_evaluations;
+      EXPECT_EQ(extra % 3, 0);
+      EXPECT_GT(extra, 3 * without.steps * 9 / 10);
+      EXPECT_LE(extra, 3 * without.steps);
+      without.rhs_evaluations = with.rhs_evaluations;
+    }
     ExpectSameResult(with, without, scenario.name);
     ASSERT_EQ(with.trajectory.t.size(), 3001u) << scenario.name;
     // The last sample is the end state, and tau there is the control law's.
@@ -210,7 +251,7 @@ TEST(EpisodeBatchTest, AgreesWithTheEigenDriverOfTheSameMethod) {
   int compared = 0;
   double largest = 0.0;  // |lanes - eigen| / |eigen - reference|
   for (const EpisodeSpec& spec : MixedSpecs()) {
-    if (!RunsInLanes(spec, {})) continue;
+    if (!RunsInLanes(spec, {}) || spec.integrator.kind != IntegratorKind::kDormandPrince) continue;
     auto eigen_driver = [](const EpisodeSpec& s) {
       return s.thrusters.any() ? internal::RunWithThrusters(s, {})
                                : internal::RunWithLayout<kStateSize>(s, {});
@@ -242,6 +283,81 @@ TEST(EpisodeBatchTest, AgreesWithTheEigenDriverOfTheSameMethod) {
   char text[32];
   std::snprintf(text, sizeof text, "%.3g", largest);
   RecordProperty("largest_difference_over_the_method_error", text);
+}
+
+// DOP853's continuous extension (7th order) between its steps: a recorded DOP853 episode's
+// samples against a Dormand-Prince one at rtol 1e-11 / atol 1e-14, on the paper's episode and
+// the sea4 case. A wrong coefficient of the extension would put samples off by a good part of
+// a step's motion (0.1-1 m in the first seconds). Measured: 4.7e-5 m on the paper's episode, in
+// its first 20 s, where DOP853's steps are long for the transient; SciPy's DOP853 gives the same
+// 4.72e-5 m there (its dense output at the same tolerances), against Dormand-Prince's 3e-7 m. So
+// the bound, 1e-4 m, is the method's, and a trajectory's samples from DOP853 are coarser than
+// from Dormand-Prince (docs/sea-states.md, "DOP853"); the costs are integrated, not sampled.
+TEST(EpisodeBatchTest, Dop853SamplesBetweenItsStepsAreAccurate) {
+  std::vector<EpisodeSpec> specs = {EpisodeSpec{}};
+  for (const ScenarioSpec& scenario : SeaStateScenarios()) {
+    if (scenario.name == "sea4") specs.push_back(scenario.episode);
+  }
+  ASSERT_EQ(specs.size(), 2u);
+  EpisodeOptions recorded;
+  recorded.record_trajectory = true;
+  recorded.sample_interval_s = 0.1;
+  for (const EpisodeSpec& base : specs) {
+    EpisodeSpec tight = base;
+    tight.integrator.rtol = 1e-11;
+    tight.integrator.atol = 1e-14;
+    tight.integrator.max_steps = 10'000'000;
+    const EpisodeResult reference = RunEpisode(tight, recorded);
+    const EpisodeResult dop853 = RunEpisode(WithDop853(base), recorded);
+    ASSERT_TRUE(reference.ok() && dop853.ok());
+    ASSERT_EQ(reference.trajectory.t.size(), dop853.trajectory.t.size());
+    double largest = 0.0;
+    for (size_t i = 0; i < dop853.trajectory.t.size(); ++i) {
+      ASSERT_EQ(reference.trajectory.t[i], dop853.trajectory.t[i]);
+      largest = std::max(largest, (reference.trajectory.q[i] - dop853.trajectory.q[i]).norm());
+    }
+    EXPECT_LT(largest, 1e-4);
+    char text[32];
+    std::snprintf(text, sizeof text, "%.3g", largest);
+    RecordProperty("largest_q_difference_m", text);
+  }
+}
+
+// Why docs/sea-states.md gives DOP853 with PI control at atol 1e-7 for sea states (AtSea): it is
+// at least as accurate as Dormand-Prince at the paper's defaults (rtol 1e-6 / atol 1e-9) on
+// configs/sea-states.textproto's cases, at the config's gains, at the corner a tuning ends on
+// (K_q = (10, 10, 0.001), the thrusters saturating) and at two gain sets drawn over the box, one
+// where Dormand-Prince is least accurate; and it takes fewer right-hand sides at sea.
+// Reference: DOP853 at rtol 1e-12 / atol 1e-14. Measured 2026-12-22 on these 12 and on 30 more episodes (10 gain
+// sets drawn log-uniformly over the box, 3 cases): DOP853's ISE error 6e-11 to 1.8e-9,
+// Dormand-Prince's 1.5e-9 to 1.5e-7, DOP853 the more accurate in all 42; no margin is asked.
+TEST(EpisodeBatchTest, Dop853AtSeaIsAsAccurateAsDormandPrinceAtTheDefaults) {
+  int compared = 0;
+  for (const ScenarioSpec& scenario : SeaStateScenarios()) {
+    for (const Vec3& kq : {Vec3(1.0, 1.0, 1.0), Vec3(10.0, 10.0, 0.001),
+                           Vec3(0.003, 8.6015, 0.0042), Vec3(0.0945, 0.0057, 0.1175)}) {
+      EpisodeSpec dormand_prince = scenario.episode;
+      dormand_prince.controller.gains.kq = kq;
+      EpisodeSpec tight = WithDop853(dormand_prince);
+      tight.integrator.rtol = 1e-12;
+      tight.integrator.atol = 1e-14;
+      tight.integrator.max_steps = 10'000'000;
+      const EpisodeResult reference = RunEpisode(tight);
+      const EpisodeResult a = RunEpisode(dormand_prince);
+      const EpisodeResult b = RunEpisode(AtSea(dormand_prince));
+      ASSERT_TRUE(reference.ok() && a.ok() && b.ok());
+      const std::string what = scenario.name + " at K_q = (" + std::to_string(kq[0]) + ", " +
+                               std::to_string(kq[1]) + ", " + std::to_string(kq[2]) + ")";
+      EXPECT_LE(std::abs(b.ise - reference.ise), std::abs(a.ise - reference.ise)) << what;
+      // Fewer right-hand sides at sea; in calm water it can take more where the thrusters
+      // saturate (8294 against 7478 at the corner: the kinks cost a high order more).
+      if (scenario.name != "calm") {
+        EXPECT_LT(b.rhs_evaluations, a.rhs_evaluations) << what;
+      }
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 12);
 }
 
 }  // namespace
