@@ -461,7 +461,7 @@ class LaneIntegrator {
         x[i] = Get(x_old_[i], l) + h * sum;
       }
       lanes::ClosedLoopRhs<N>(lane.own, lane.t_prev + dop853::c[s] * h, x, k[s]);
-      ++lanes_[l].result.rhs_evaluations;
+      ++lane.result.rhs_evaluations;
     }
     for (int i = 0; i < N; ++i) {
       const double dy = Get(x_[i], l) - Get(x_old_[i], l);
