@@ -328,9 +328,10 @@ TEST(EpisodeBatchTest, Dop853SamplesBetweenItsStepsAreAccurate) {
 // configs/sea-states.textproto's cases, at the config's gains, at the corner a tuning ends on
 // (K_q = (10, 10, 0.001), the thrusters saturating) and at two gain sets drawn over the box, one
 // where Dormand-Prince is least accurate; and it takes fewer right-hand sides at sea.
-// Reference: DOP853 at rtol 1e-12 / atol 1e-14. Measured 2026-12-22 on these 12 and on 30 more episodes (10 gain
-// sets drawn log-uniformly over the box, 3 cases): DOP853's ISE error 6e-11 to 1.8e-9,
-// Dormand-Prince's 1.5e-9 to 1.5e-7, DOP853 the more accurate in all 42; no margin is asked.
+// Reference: DOP853 at rtol 1e-12 / atol 1e-14. Measured 2026-12-22 on 36 episodes, the three
+// cases at 12 gain sets (the config's, the corner and 10 drawn log-uniformly over the box, the
+// two here among them): DOP853's ISE error 6e-11 to 1.8e-9, Dormand-Prince's 1.5e-9 to
+// 1.5e-7, DOP853 the more accurate in all 36; no margin is asked.
 TEST(EpisodeBatchTest, Dop853AtSeaIsAsAccurateAsDormandPrinceAtTheDefaults) {
   int compared = 0;
   for (const ScenarioSpec& scenario : SeaStateScenarios()) {
