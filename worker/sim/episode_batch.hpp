@@ -24,8 +24,8 @@ struct EpisodeJob {
 };
 
 /// Whether RunEpisodes takes such an episode into lanes: Dormand-Prince or DOP853, and no
-/// trajectory. The
-/// others (RK4, recorded) run one by one (RunEpisode), with the same results either way.
+/// trajectory. The others (RK4, recorded) run one by one (RunEpisode), with the same results
+/// either way.
 bool RunsInLanes(const EpisodeSpec& spec, const EpisodeOptions& options);
 
 /// results[i] == RunEpisode(*jobs[i].spec, jobs[i].options), bit for bit.
