@@ -428,7 +428,7 @@ Status ConvertIntegrator(const pb::Integrator& in, double t_final, const Checker
   if (in.kind() == pb::RK4) out.kind = sim::IntegratorKind::kRk4;
   if (in.kind() == pb::DOP853) out.kind = sim::IntegratorKind::kDop853;
   if (in.step_control() == pb::PI_CONTROL) {
-    if (out.kind == sim::IntegratorKind::kRk4) {
+    if (!sim::IsAdaptive(out.kind)) {
       return check.Fail("integrator.step_control", "PI_CONTROL",
                         "only for the adaptive kinds DORMAND_PRINCE and DOP853 (RK4 takes "
                         "fixed steps of dt)");

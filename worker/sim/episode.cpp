@@ -98,7 +98,7 @@ template Vec3 ClosedLoop::Applied<kStateSize>(const StateOf<kStateSize>&) const;
 EpisodeResult RunEpisode(const EpisodeSpec& spec, const EpisodeOptions& options) {
   // An adaptive (Dormand-Prince, DOP853) episode is the one-lane form of RunEpisodes
   // (episode_batch.hpp), so that it gives the same bits alone and in a batch.
-  if (spec.integrator.kind != IntegratorKind::kRk4) return internal::RunAdaptive(spec, options);
+  if (IsAdaptive(spec.integrator.kind)) return internal::RunAdaptive(spec, options);
   if (spec.thrusters.any()) return internal::RunWithThrusters(spec, options);
   return internal::RunWithLayout<kStateSize>(spec, options);
 }

@@ -21,6 +21,11 @@ namespace dptune::sim {
 /// (order 8, integrators.hpp), adaptive with the same error norm and tolerances.
 enum class IntegratorKind { kDormandPrince, kRk4, kDop853 };
 const char* ToString(IntegratorKind kind);
+/// The kinds with error-controlled steps (Dormand-Prince, DOP853): tolerances, max_step_s and
+/// step_control apply to them, and they run in lanes (episode_batch.hpp).
+inline bool IsAdaptive(IntegratorKind kind) {
+  return kind == IntegratorKind::kDormandPrince || kind == IntegratorKind::kDop853;
+}
 
 /// The most steps an episode may be given (integrator.max_steps): at ~1 µs a step, about 100 s
 /// of one core. More would let one config keep a machine busy for days.

@@ -636,10 +636,6 @@ EpisodeResult RunOne(const EpisodeSpec& spec, const EpisodeOptions& options) {
   }
 }
 
-bool IsAdaptive(IntegratorKind kind) {
-  return kind == IntegratorKind::kDormandPrince || kind == IntegratorKind::kDop853;
-}
-
 }  // namespace
 
 bool RunsInLanes(const EpisodeSpec& spec, const EpisodeOptions& options) {
