@@ -127,7 +127,8 @@ def test_run_equals_the_commands_run(tmp_path):
 
 
 def test_ctrl_c_stops_a_run_with_a_checkpoint_and_resume_finishes_it(tmp_path):
-    config_path = small_config(tmp_path, "swarm_size: 10 max_iterations: 150 "
+    # Long enough that the signal lands mid-run: episodes in lanes make 150 iterations ~0.1 s.
+    config_path = small_config(tmp_path, "swarm_size: 10 max_iterations: 1500 "
                                          "max_stall_iterations: 1000 seed: 5 cache: false")
     config = dptune.load_config(config_path)
     timer = threading.Timer(0.25, lambda: signal.raise_signal(signal.SIGINT))
@@ -136,7 +137,7 @@ def test_ctrl_c_stops_a_run_with_a_checkpoint_and_resume_finishes_it(tmp_path):
         dptune.run(config, threads=2, output_dir=str(tmp_path / "parts"))
     timer.cancel()
     partial = json.load(open(tmp_path / "parts" / "best.json"))
-    assert 0 < partial["iterations"] < 150
+    assert 0 < partial["iterations"] < 1500
     resumed = dptune.run(config, threads=2, resume=str(tmp_path / "parts"))
     whole = dptune.run(config, threads=2, output_dir=str(tmp_path / "whole"))
     for key in ("cost", "gains", "iterations", "evaluations"):
