@@ -35,8 +35,18 @@ class SwarmOptimizer final : public RunOptimizer {
     return swarm_.CheckStop(elapsed_s);
   }
   std::vector<std::vector<double>> Ask() override { return swarm_.Ask(); }
-  // A candidate only matters if it beats its particle's personal best.
-  std::vector<double> PruneBounds() const override { return swarm_.PersonalBestCosts(); }
+  // A candidate only matters if it beats its particle's personal best. One at that best's very
+  // position cannot: an episode is a function of its gains alone, bit for bit (the lanes' and the
+  // workers' bit-for-bit tests), so it would cost exactly the best, which is not better. Its bound
+  // is 0, and its episodes stop after their first step (docs/pruning.md).
+  std::vector<double> PruneBounds() const override {
+    std::vector<double> bounds = swarm_.PersonalBestCosts();
+    const std::vector<bool> at_best = swarm_.AtPersonalBest();
+    for (size_t i = 0; i < bounds.size(); ++i) {
+      if (at_best[i]) bounds[i] = 0.0;
+    }
+    return bounds;
+  }
 
   IterationSummary Tell(const std::vector<ScoredCandidate>& scored) override {
     std::vector<double> costs(scored.size());

@@ -139,6 +139,15 @@ std::vector<double> Islands::PersonalBestCosts() const {
   return out;
 }
 
+std::vector<bool> Islands::AtPersonalBest() const {
+  std::vector<bool> out;
+  out.reserve(Ask().size());
+  for (const Swarm& swarm : swarms_) {
+    for (std::size_t i = 0; i < swarm.Ask().size(); ++i) out.push_back(swarm.AtPersonalBest(i));
+  }
+  return out;
+}
+
 void Islands::Tell(std::span<const double> costs) {
   DPTUNE_CHECK(costs.size() == Ask().size());
   std::size_t offset = 0;

@@ -54,6 +54,8 @@ class Islands {
   /// Each candidate's particle's personal best cost, in Ask() order (Swarm::personal_best_costs:
   /// a candidate that cannot beat it changes nothing).
   std::vector<double> PersonalBestCosts() const;
+  /// Swarm::AtPersonalBest of each candidate, in Ask() order.
+  std::vector<bool> AtPersonalBest() const;
   StopReason CheckStop(double elapsed_s) const;
 
   int iteration() const { return swarms_.front().iteration(); }

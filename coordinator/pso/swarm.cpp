@@ -1,6 +1,7 @@
 #include "coordinator/pso/swarm.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -101,6 +102,17 @@ Expected<Swarm> Swarm::Create(Bounds bounds, SwarmOptions options) {
   }
   swarm.personal_best_positions_ = swarm.positions_;
   return swarm;
+}
+
+bool Swarm::AtPersonalBest(std::size_t i) const {
+  DPTUNE_CHECK(i < positions_.size());
+  if (!std::isfinite(personal_best_costs_[i])) return false;
+  const std::vector<double>& x = positions_[i];
+  const std::vector<double>& best = personal_best_positions_[i];
+  // Bit patterns, not ==: 0.0 == -0.0, and gains of either sign of zero need not cost the same.
+  return std::equal(x.begin(), x.end(), best.begin(), best.end(), [](double a, double b) {
+    return std::bit_cast<uint64_t>(a) == std::bit_cast<uint64_t>(b);
+  });
 }
 
 void Swarm::Tell(std::span<const double> costs) {

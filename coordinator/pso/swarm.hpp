@@ -134,6 +134,11 @@ class Swarm {
   /// bit (exact pruning, docs/pruning.md). Only `history().mean_cost` then differs (it is over the
   /// finite costs told).
   const std::vector<double>& personal_best_costs() const { return personal_best_costs_; }
+  /// Whether candidate i (Ask()[i]) is its particle's personal-best position, bit for bit, and
+  /// that best has a finite cost. A deterministic objective then gives the candidate exactly
+  /// personal_best_costs()[i], which Tell does not count as better: whatever it costs, it changes
+  /// nothing (a clamped swarm at a corner of the box sits there; docs/pruning.md).
+  bool AtPersonalBest(std::size_t i) const;
 
   /// Number of Tell() calls so far.
   int iteration() const { return iteration_; }

@@ -194,7 +194,7 @@ TEST(ResultsDirectoryTest, ASecondWriterIsRefusedAKilledOnesLockIsTakenOver) {
   std::ofstream(dir + "/c.textproto")
       << "search { name: \"kq1\" lower: 0.1 upper: 10 }\n"
       << "optimizer { max_iterations: 100000 max_stall_iterations: 100000 swarm_size: 4 "
-         "cache: false }\n";
+         "cache: false prune: false }\n";
   const CliResult started = RunDptune("run --in-process -q --threads 1 -c " + dir +
                                       "/c.textproto -o " + dir + "/out > /dev/null 2>&1 & echo $!");
   ASSERT_EQ(started.exit_code, 0);

@@ -12,8 +12,8 @@
 
 namespace dptune::testing {
 
-/// The paper's config with `iterations` iterations, no stall stop and no cache (every iteration
-/// simulates the whole swarm); `extra_optimizer` is added inside optimizer { }.
+/// The paper's config with `iterations` iterations, no stall stop, no cache and no pruning (every
+/// iteration simulates the whole swarm to the end); `extra_optimizer` is added inside optimizer { }.
 inline std::string WriteSlowConfig(const std::string& path, int iterations,
                                    const std::string& extra_optimizer = "") {
   std::string text = Slurp(std::string(DPTUNE_SOURCE_DIR) + "/configs/paper.textproto");
@@ -24,7 +24,7 @@ inline std::string WriteSlowConfig(const std::string& path, int iterations,
   };
   replace("max_iterations: 500", "max_iterations: " + std::to_string(iterations));
   replace("max_stall_iterations: 20", "max_stall_iterations: 100000");
-  replace("  seed: 1\n", "  seed: 1\n  cache: false\n" + extra_optimizer);
+  replace("  seed: 1\n", "  seed: 1\n  cache: false\n  prune: false\n" + extra_optimizer);
   std::ofstream(path) << text;
   return path;
 }

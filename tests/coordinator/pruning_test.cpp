@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -166,7 +167,8 @@ TEST(PruningTest, TheSwarmsPathIsTheSameForEveryVariantAndSavesWork) {
 
 // Several scenarios: each case's episode stops where the aggregate is sure to reach the bound,
 // counting the cases before it (ScenarioBound), for each aggregation.
-constexpr char kTwoCases[] = R"(
+std::string TwoCases(bool cache) {
+  return std::string(R"(
 scenario { initial_q: [-10, -10, 4] t_final_s: 200 }
 cases { name: "calm" }
 cases { name: "pushed" weight: 3
@@ -174,14 +176,63 @@ cases { name: "pushed" weight: 3
         disturbance { phase { constant: [0.002, -0.001, 0.0005] } } }
 search { name: "kq1" lower: 0.001 upper: 10 }
 search { name: "kq2" lower: 0.001 upper: 10 }
-optimizer { swarm_size: 10 max_iterations: 12 max_stall_iterations: 100 seed: 2 }
-)";
+optimizer { swarm_size: 10 max_iterations: 12 max_stall_iterations: 100 seed: 2 cache: )") +
+         (cache ? "true" : "false") + " }\n";
+}
 
 TEST(PruningTest, SeveralScenariosKeepThePathForEachAggregation) {
-  for (const char* aggregation : {"MEAN", "MAX", "WEIGHTED_SUM"}) {
-    SCOPED_TRACE(aggregation);
-    ExpectPruningKeepsThePath(std::string(kTwoCases) + "cost { aggregation: " + aggregation + " }",
-                              2);
+  for (const bool cache : {true, false}) {
+    for (const char* aggregation : {"MEAN", "MAX", "WEIGHTED_SUM"}) {
+      SCOPED_TRACE(std::string(aggregation) + (cache ? ", cache on" : ", cache off"));
+      ExpectPruningKeepsThePath(TwoCases(cache) + "cost { aggregation: " + aggregation + " }", 2);
+    }
+  }
+}
+
+// A candidate at its particle's personal-best position costs exactly that best (an episode is a
+// function of its gains), so it cannot change the swarm: its bound is 0 and its episodes stop
+// after their first step. A swarm clamped to the box's corner asks such repeats most of the time
+// (with the cache on they are cache hits; off, this is what prunes them). Every row of the full
+// run that repeats its particle's best so far (found from that run's own rows: the best is the
+// least cost that ran to the end, a later equal cost not replacing it) is pruned in the pruned
+// run, in every case.
+TEST(PruningTest, ARepeatOfItsParticlesBestIsPrunedAtItsFirstStep) {
+  for (const bool two_cases : {false, true}) {
+    SCOPED_TRACE(two_cases ? "two cases" : "one case");
+    const std::string text =
+        two_cases ? TwoCases(false) : PaperShort("swarm_size: 12 max_stall_iterations: 100 cache: false");
+    const size_t dimension = two_cases ? 2 : 3;
+    const std::string full = TempDir("repeat-full"), pruned = TempDir("repeat-pruned");
+    const TuningResult a = RunIt(MakeSetup(text, false), full);
+    const TuningResult b = RunIt(MakeSetup(text, true), pruned);
+    ExpectSamePath(full, pruned, dimension);
+    const auto rows = ReadCsv(full + "/evaluations.csv");
+    const auto pruned_rows = ReadCsv(pruned + "/evaluations.csv");
+    ASSERT_EQ(rows.size(), pruned_rows.size());
+    const size_t cost = 2 + dimension, status = cost + 1;
+    std::map<std::string, std::vector<std::string>> best;  // particle -> its best's position
+    std::map<std::string, double> best_cost;
+    int repeats = 0;
+    for (size_t r = 0; r < rows.size(); ++r) {
+      const std::string& particle = rows[r][1];
+      const std::vector<std::string> position(rows[r].begin() + 2, rows[r].begin() + cost);
+      if (best.count(particle) != 0 && best[particle] == position) {
+        ++repeats;
+        EXPECT_EQ(pruned_rows[r][status], "pruned") << "row " << r;
+        EXPECT_EQ(std::stod(rows[r][cost]), best_cost[particle]) << "row " << r;
+      }
+      if (rows[r][status] != "ok") continue;
+      const double c = std::stod(rows[r][cost]);
+      if (best_cost.count(particle) == 0 || c < best_cost[particle]) {
+        best_cost[particle] = c;
+        best[particle] = position;
+      }
+    }
+    EXPECT_GT(repeats, 0) << "of " << rows.size() << " rows: no repeat to test";
+    EXPECT_GE(b.episodes_pruned, repeats * (two_cases ? 2 : 1));
+    EXPECT_LT(b.rhs_evaluations, a.rhs_evaluations);
+    fs::remove_all(full);
+    fs::remove_all(pruned);
   }
 }
 
@@ -262,10 +313,12 @@ TEST(PruningTest, AMultiObjectiveRunSimulatesEveryEpisodeWhole) {
 
 // A pruned run stopped and resumed equals the same run done at once: the refilled cache holds
 // pruned rows as "cost >= x" exactly as the live cache did, so even the cache hits and the rows'
-// lower bounds agree (one scenario and two).
+// lower bounds agree (one scenario and two). Without the cache, the checkpoint's personal bests
+// give the resumed run the same repeats to prune.
 TEST(PruningTest, AStoppedAndResumedPrunedRunEqualsOneRun) {
   for (const std::string& text :
-       {PaperShort("swarm_size: 12 max_stall_iterations: 100 cache: true"), std::string(kTwoCases)}) {
+       {PaperShort("swarm_size: 12 max_stall_iterations: 100 cache: true"), TwoCases(true),
+        PaperShort("swarm_size: 12 max_stall_iterations: 100 cache: false"), TwoCases(false)}) {
     const RunSetup setup = MakeSetup(text, true);
     const std::string whole = TempDir("whole"), parts = TempDir("parts");
     const TuningResult one = RunIt(setup, whole);

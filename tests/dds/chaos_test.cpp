@@ -21,7 +21,7 @@ TEST_F(ChaosTest, RandomWorkerKillsAndACoordinatorKillGiveTheFaultFreeResult) {
   constexpr int kCoordinatorKillAfter = 3;  // worker kills
   const std::string config = ConfigWith(
       "optimizer { max_iterations: " + std::to_string(kIterations) +
-          " max_stall_iterations: 100000 cache: false }",
+          " max_stall_iterations: 100000 cache: false prune: false }",
       "chaos");
   const std::string twin = InProcessTwin(config, "chaos");
   const std::string out = Path("dds");

@@ -185,7 +185,7 @@ class InTestWorker {
 using HandshakeTest = DdsProcessTest;
 
 TEST_F(HandshakeTest, NoTaskGoesToAWorkerThatHasNotConfirmedTheSession) {
-  // 40 iterations x 30 particles without cache. (The coordinator warns about a worker that
+  // 40 iterations x 30 particles without cache or pruning. (The coordinator warns about a worker that
   // stays unconfirmed for 5 s; the run may be shorter, so that line is not asserted.)
   const std::string config = ConfigWith(R"(optimizer {
   variant: GBEST
@@ -198,6 +198,7 @@ TEST_F(HandshakeTest, NoTaskGoesToAWorkerThatHasNotConfirmedTheSession) {
   max_stall_iterations: 100000
   seed: 1
   cache: false
+  prune: false
   initial_velocity: UNIFORM
 })", "short");
   const std::string run_id = "handshake-" + std::to_string(::getpid());

@@ -17,7 +17,7 @@ namespace dptune::testing {
 namespace {
 
 constexpr char kLongOptimizer[] =
-    "optimizer { max_iterations: 200 max_stall_iterations: 1000 cache: false }";
+    "optimizer { max_iterations: 200 max_stall_iterations: 1000 cache: false prune: false }";
 
 class ResumeTest : public DdsProcessTest {};
 
@@ -144,10 +144,12 @@ TEST_F(ResumeTest, WorkOfTheKilledCoordinatorIsDroppedNotAccepted) {
 
 TEST_F(ResumeTest, ForeignCorruptOrTruncatedCheckpointIsRefusedAndLeavesTheDirectoryAlone) {
   const std::string config = ConfigWith(
-      "optimizer { max_iterations: 120 max_stall_iterations: 1000 cache: false }", "mid");
+      "optimizer { max_iterations: 120 max_stall_iterations: 1000 cache: false prune: false }",
+      "mid");
   // Another swarm (stop criteria alone may change on resume: issue 13, item 16).
   const std::string other = ConfigWith(
-      "optimizer { max_iterations: 120 max_stall_iterations: 1000 cache: false swarm_size: 31 }",
+      "optimizer { max_iterations: 120 max_stall_iterations: 1000 cache: false prune: false "
+      "swarm_size: 31 }",
       "other");
   const std::string twin = InProcessTwin(config, "mid");
   const std::string out = Path("dds");

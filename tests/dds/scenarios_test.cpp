@@ -103,5 +103,31 @@ constraint { kind: SETTLING_TIME axis: Y max: 200 }
   fs::remove_all(dir);
 }
 
+// Exact pruning without the cache over DDS (docs/pruning.md): the cases go out one generation
+// each with their bounds, a candidate back at its particle's personal best goes out with the bound
+// 0 and stops at its first step, and the run is the in-process one bit for bit, the pruned rows'
+// lower bounds and the counts of work included.
+TEST(DdsScenariosTest, APrunedRunWithoutTheCacheMatchesInProcess) {
+  const std::string dir = FreshDir("dds-pruned");
+  std::string config = kConfig;
+  const std::string from = "optimizer { swarm_size: 12 max_iterations: 6 seed: 4 }";
+  ASSERT_NE(config.find(from), std::string::npos);
+  config.replace(config.find(from), from.size(),
+                 "optimizer { swarm_size: 12 max_iterations: 10 seed: 4 cache: false }");
+  std::ofstream(dir + "/c.textproto") << config;
+  ASSERT_NO_FATAL_FAILURE(RunInProcessAndOverDds(dir));
+  const auto a = nlohmann::json::parse(Slurp(dir + "/local/best.json"));
+  const auto b = nlohmann::json::parse(Slurp(dir + "/dds/best.json"));
+  EXPECT_EQ(a["cost"], b["cost"]);
+  EXPECT_EQ(a["gains"], b["gains"]);
+  EXPECT_EQ(a["rhs_evaluations"], b["rhs_evaluations"]);
+  EXPECT_EQ(a["episodes_pruned"], b["episodes_pruned"]);
+  EXPECT_GT(b["episodes_pruned"].get<int64_t>(), 0);
+  const std::string rows = Core(dir + "/dds/evaluations.csv");
+  EXPECT_EQ(Core(dir + "/local/evaluations.csv"), rows);
+  EXPECT_NE(rows.find(",pruned,"), std::string::npos);
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace dptune::testing

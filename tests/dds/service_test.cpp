@@ -65,8 +65,8 @@ class DdsServiceTest : public ::testing::Test {
 
   std::string Path(const std::string& name) const { return (fs::path(dir_) / name).string(); }
 
-  /// The paper's config with more iterations, no stall stop and no cache: every iteration
-  /// simulates the whole swarm.
+  /// The paper's config with more iterations, no stall stop, no cache and no pruning: every
+  /// iteration simulates the whole swarm to the end.
   std::string SlowConfig(int iterations) {
     std::string text = Slurp(std::string(DPTUNE_SOURCE_DIR) + "/configs/paper.textproto");
     auto replace = [&](const std::string& from, const std::string& to) {
@@ -76,7 +76,7 @@ class DdsServiceTest : public ::testing::Test {
     };
     replace("max_iterations: 500", "max_iterations: " + std::to_string(iterations));
     replace("max_stall_iterations: 20", "max_stall_iterations: 100000");
-    replace("  seed: 1\n", "  seed: 1\n  cache: false\n");
+    replace("  seed: 1\n", "  seed: 1\n  cache: false\n  prune: false\n");
     const std::string path = Path("slow-" + std::to_string(iterations) + ".textproto");
     std::ofstream(path) << text;
     return path;

@@ -127,9 +127,11 @@ def test_run_equals_the_commands_run(tmp_path):
 
 
 def test_ctrl_c_stops_a_run_with_a_checkpoint_and_resume_finishes_it(tmp_path):
-    # Long enough that the signal lands mid-run: episodes in lanes make 150 iterations ~0.1 s.
+    # Long enough that the signal lands mid-run: episodes in lanes make 150 iterations ~0.1 s (and
+    # without pruning every episode runs to its end).
     config_path = small_config(tmp_path, "swarm_size: 10 max_iterations: 1500 "
-                                         "max_stall_iterations: 1000 seed: 5 cache: false")
+                                         "max_stall_iterations: 1000 seed: 5 cache: false "
+                                         "prune: false")
     config = dptune.load_config(config_path)
     timer = threading.Timer(0.25, lambda: signal.raise_signal(signal.SIGINT))
     timer.start()

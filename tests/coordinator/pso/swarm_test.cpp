@@ -632,6 +632,59 @@ TEST(SwarmMatlab, AdaptiveInertiaAndNeighborhood) {
   EXPECT_DOUBLE_EQ(swarm.inertia(), 0.1);
 }
 
+// ---- Exact pruning's repeat of a personal best ----
+
+// A swarm clamped to the box piles up on the corner where the cost is least, and a particle
+// there is asked its own personal best again: AtPersonalBest says so, and (the cost being a
+// function of the position) such a candidate costs exactly its particle's best, which is what
+// lets the run prune it (docs/pruning.md). Before the first finite cost nothing is at a best.
+TEST(SwarmPruning, AParticleBackAtItsPersonalBestIsSeen) {
+  SwarmOptions options = NoStall(40);
+  options.swarm_size = 10;
+  options.bound_handling = BoundHandling::kClamp;
+  Swarm swarm = MakeSwarm(Box(2, 0.0, 1.0), options);
+  const CostFn corner = [](const Point& x) { return 2.0 - x[0] - x[1]; };  // least at (1, 1)
+  for (std::size_t i = 0; i < swarm.Ask().size(); ++i) EXPECT_FALSE(swarm.AtPersonalBest(i));
+  int at_best = 0;
+  for (int t = 0; t < 40; ++t) {
+    Step(swarm, corner);
+    const SwarmState state = swarm.State();
+    for (std::size_t i = 0; i < swarm.Ask().size(); ++i) {
+      const bool same = SameBits(swarm.Ask()[i], state.personal_best_positions[i]);
+      EXPECT_EQ(swarm.AtPersonalBest(i), same) << "iteration " << t << " particle " << i;
+      if (!swarm.AtPersonalBest(i)) continue;
+      ++at_best;
+      EXPECT_EQ(corner(swarm.Ask()[i]), swarm.personal_best_costs()[i]);
+    }
+  }
+  EXPECT_GT(at_best, 100) << "of 400 candidates: the clamped swarm sits on the corner";
+}
+
+// Bits, not ==: -0.0 == 0.0, yet gains of either sign of zero need not give the same episode.
+// And a best whose cost was never finite is no best.
+TEST(SwarmPruning, AtPersonalBestComparesBitsAndNeedsAFiniteBest) {
+  SwarmOptions options = NoStall(5);
+  options.swarm_size = 2;
+  const Bounds box = Box(1, -1.0, 1.0);
+  SwarmState state = MakeSwarm(box, options).State();
+  state.positions = {{0.0}, {-0.0}};
+  state.personal_best_positions = {{0.0}, {0.0}};
+  state.personal_best_costs = {3.0, 3.0};
+  state.best_position = {0.0};
+  state.best_cost = 3.0;
+  state.iteration = 1;
+  state.last_improvement = 1;
+  state.history = {{3.0, 3.0}};
+  auto restored = Swarm::Restore(box, options, state);
+  ASSERT_TRUE(restored.ok()) << restored.status().message();
+  EXPECT_TRUE(restored->AtPersonalBest(0));
+  EXPECT_FALSE(restored->AtPersonalBest(1));
+  state.personal_best_costs = {kInf, 3.0};
+  auto never = Swarm::Restore(box, options, state);
+  ASSERT_TRUE(never.ok()) << never.status().message();
+  EXPECT_FALSE(never->AtPersonalBest(0));
+}
+
 TEST(SwarmDeathTest, TellWithWrongNumberOfCostsAborts) {
   SwarmOptions options;
   options.swarm_size = 4;
