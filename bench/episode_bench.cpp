@@ -57,12 +57,19 @@ BENCHMARK(BM_PaperEpisodeWithTrajectory)->Unit(benchmark::kMillisecond);
 // configs/sea-states.textproto's cases ("calm", "sea3", "sea4"): the episodes a robust tuning
 // runs. "Direct" evaluates b(t) as the sum of its sines at every right-hand side (as before the
 // disturbance tables), the others look it up in the table ToEpisodeSpec builds.
+// Each case is taken at the paper's Dormand-Prince defaults (rtol 1e-6, atol 1e-9, I control),
+// whatever integrator the config ships (it ships AtSea's, below), so that these cases measure
+// what docs/benchmarks.md recorded under their names.
 dptune::sim::EpisodeSpec SeaStatesCase(const std::string& name, bool direct) {
   const std::string path = std::string(DPTUNE_SOURCE_DIR) + "/configs/sea-states.textproto";
   auto scoring = dptune::LoadScoring(path);
   if (!scoring.ok()) std::abort();
   for (auto& s : scoring->scenarios) {
     if (s.name != name) continue;
+    s.episode.integrator.kind = dptune::sim::IntegratorKind::kDormandPrince;
+    s.episode.integrator.rtol = 1e-6;
+    s.episode.integrator.atol = 1e-9;
+    s.episode.integrator.step_control = dptune::sim::StepControl::kIntegral;
     if (direct) {
       for (auto& phase : s.episode.disturbance.phases) phase.sampled = nullptr;
     }

@@ -53,10 +53,23 @@ EpisodeSpec AtSea(EpisodeSpec spec) {
   return spec;
 }
 
+// The paper's Dormand-Prince defaults (rtol 1e-6, atol 1e-9, I control).
+EpisodeSpec AtTheDefaults(EpisodeSpec spec) {
+  spec.integrator.kind = IntegratorKind::kDormandPrince;
+  spec.integrator.rtol = 1e-6;
+  spec.integrator.atol = 1e-9;
+  spec.integrator.step_control = StepControl::kIntegral;
+  return spec;
+}
+
+// configs/sea-states.textproto's cases at the Dormand-Prince defaults, whatever integrator the
+// config ships (it ships AtSea's), so that these tests keep both methods in view.
 std::vector<ScenarioSpec> SeaStateScenarios() {
   auto scoring = LoadScoring(std::string(DPTUNE_SOURCE_DIR) + "/configs/sea-states.textproto");
   EXPECT_TRUE(scoring.ok()) << scoring.status().message();
-  return scoring.ok() ? scoring->scenarios : std::vector<ScenarioSpec>{};
+  if (!scoring.ok()) return {};
+  for (ScenarioSpec& s : scoring->scenarios) s.episode = AtTheDefaults(s.episode);
+  return scoring->scenarios;
 }
 
 // Specs that take every branch of the lanes' loop: gains across the search box, the sea states'
