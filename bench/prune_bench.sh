@@ -17,7 +17,8 @@ shift || true
 configs=("$@")
 if [[ ${#configs[@]} -eq 0 ]]; then
   configs=("$here"/configs/paper.textproto "$here"/configs/all-gains.textproto
-           "$here"/configs/sea-states.textproto "$here"/configs/section53-scenario1.textproto
+           "$here"/configs/sea-states.textproto "$here"/configs/sea-states-constrained.textproto
+           "$here"/configs/section53-scenario1.textproto
            "$here"/configs/section53-scenario2.textproto)
 fi
 cache=${CACHE:-false}
