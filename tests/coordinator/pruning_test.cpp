@@ -199,8 +199,9 @@ TEST(PruningTest, SeveralScenariosKeepThePathForEachAggregation) {
 TEST(PruningTest, ARepeatOfItsParticlesBestIsPrunedAtItsFirstStep) {
   for (const bool two_cases : {false, true}) {
     SCOPED_TRACE(two_cases ? "two cases" : "one case");
-    const std::string text =
-        two_cases ? TwoCases(false) : PaperShort("swarm_size: 12 max_stall_iterations: 100 cache: false");
+    const std::string text = two_cases ? TwoCases(false)
+                                       : PaperShort("swarm_size: 12 max_stall_iterations: 100 "
+                                                    "cache: false");
     const size_t dimension = two_cases ? 2 : 3;
     const std::string full = TempDir("repeat-full"), pruned = TempDir("repeat-pruned");
     const TuningResult a = RunIt(MakeSetup(text, false), full);
