@@ -23,10 +23,11 @@ for name in sea-states sea-states-constrained; do
   for method in dp dop853; do
     line=$dormand_prince
     [[ $method == dop853 ]] && line=$dop853
-    sed "s/^integrator {.*}$/$line/" "$here/configs/$name.textproto" > "$work/$name-$method.textproto"
-    grep -qF "$line" "$work/$name-$method.textproto" || { echo "no integrator line in $name" >&2; exit 1; }
+    config="$work/$name-$method.textproto"
+    sed "s/^integrator {.*}$/$line/" "$here/configs/$name.textproto" > "$config"
+    grep -qF "$line" "$config" || { echo "no integrator line in $name" >&2; exit 1; }
     if [[ $name == sea-states ]]; then
-      sed -i 's/^optimizer {/optimizer {\n  cache: false\n  prune: false/' "$work/$name-$method.textproto"
+      sed -i 's/^optimizer {/optimizer {\n  cache: false\n  prune: false/' "$config"
     fi
   done
 done

@@ -13,7 +13,8 @@
 namespace dptune::testing {
 
 /// The paper's config with `iterations` iterations, no stall stop, no cache and no pruning (every
-/// iteration simulates the whole swarm to the end); `extra_optimizer` is added inside optimizer { }.
+/// iteration simulates the whole swarm to the end); `extra_optimizer` is added inside
+/// optimizer { }.
 inline std::string WriteSlowConfig(const std::string& path, int iterations,
                                    const std::string& extra_optimizer = "") {
   std::string text = Slurp(std::string(DPTUNE_SOURCE_DIR) + "/configs/paper.textproto");

@@ -185,8 +185,8 @@ class InTestWorker {
 using HandshakeTest = DdsProcessTest;
 
 TEST_F(HandshakeTest, NoTaskGoesToAWorkerThatHasNotConfirmedTheSession) {
-  // 40 iterations x 30 particles without cache or pruning. (The coordinator warns about a worker that
-  // stays unconfirmed for 5 s; the run may be shorter, so that line is not asserted.)
+  // 40 iterations x 30 particles without cache or pruning. (The coordinator warns about a worker
+  // that stays unconfirmed for 5 s; the run may be shorter, so that line is not asserted.)
   const std::string config = ConfigWith(R"(optimizer {
   variant: GBEST
   swarm_size: 30
