@@ -1,6 +1,7 @@
 #include "worker/episode_summary.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -9,6 +10,7 @@
 #include <sstream>
 #include <vector>
 
+#include "common/check.hpp"
 #include "common/files.hpp"
 #include "worker/candidate.hpp"
 #include "worker/sim/gains.hpp"
@@ -275,6 +277,31 @@ nlohmann::json TrajectoryUnitsJson(const sim::UnitSystem& units) {
   return u;
 }
 
+namespace {
+
+// The text printf's "%.<digits>g" (fixed: "%.<digits>f") gives, by std::to_chars, which is
+// specified to print as printf does in the C locale and is several times faster than it: a
+// sea-state run writes six trajectories of 150,001 rows.
+void AppendNumber(std::string& out, double v, int digits, bool fixed = false) {
+  // The longest: "%.2f" of -DBL_MAX, 309 digits, a sign, the point and 2 decimals.
+  char buffer[400];
+  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, v,
+                                       fixed ? std::chars_format::fixed
+                                             : std::chars_format::general,
+                                       digits);
+  DPTUNE_CHECK(ec == std::errc());
+  out.append(buffer, end);
+}
+
+void AppendColumns(std::string& out, const sim::Vec3& v) {
+  for (int k = 0; k < 3; ++k) {
+    out += ',';
+    AppendNumber(out, v[k], 9);
+  }
+}
+
+}  // namespace
+
 Status WriteTrajectoryCsv(const std::string& path, const sim::Trajectory& tr) {
   // The commanded force only exists (and gets its columns) when thruster limits are configured.
   const bool commanded = !tr.tau_commanded.empty() && tr.tau_commanded.size() == tr.t.size();
@@ -283,22 +310,16 @@ Status WriteTrajectoryCsv(const std::string& path, const sim::Trajectory& tr) {
   if (commanded) text += ",tau_cmd1,tau_cmd2,tau_cmd3";
   text += disturbance ? ",b1,b2,b3\n" : "\n";
   text.reserve(tr.t.size() * (commanded ? 250 : 200));
-  char line[512];
+  // Each row as "%.2f,%.9g,...,%.9g\n" would print it.
   for (size_t i = 0; i < tr.t.size(); ++i) {
-    int n = std::snprintf(
-        line, sizeof line, "%.2f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g",
-        tr.t[i], tr.q[i].x(), tr.q[i].y(), tr.q[i].z(), tr.p[i].x(), tr.p[i].y(), tr.p[i].z(),
-        tr.tau[i].x(), tr.tau[i].y(), tr.tau[i].z(), tr.z3[i].x(), tr.z3[i].y(), tr.z3[i].z());
-    if (commanded) {
-      n += std::snprintf(line + n, sizeof line - static_cast<size_t>(n), ",%.9g,%.9g,%.9g",
-                         tr.tau_commanded[i].x(), tr.tau_commanded[i].y(), tr.tau_commanded[i].z());
-    }
-    if (disturbance) {
-      n += std::snprintf(line + n, sizeof line - static_cast<size_t>(n), ",%.9g,%.9g,%.9g",
-                         tr.disturbance[i].x(), tr.disturbance[i].y(), tr.disturbance[i].z());
-    }
-    line[n++] = '\n';
-    text.append(line, static_cast<size_t>(n));
+    AppendNumber(text, tr.t[i], 2, /*fixed=*/true);
+    AppendColumns(text, tr.q[i]);
+    AppendColumns(text, tr.p[i]);
+    AppendColumns(text, tr.tau[i]);
+    AppendColumns(text, tr.z3[i]);
+    if (commanded) AppendColumns(text, tr.tau_commanded[i]);
+    if (disturbance) AppendColumns(text, tr.disturbance[i]);
+    text += '\n';
   }
   return WriteFileAtomically(path, text);
 }

@@ -6,9 +6,12 @@
 #include "worker/episode_summary.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <random>
+#include <sstream>
 #include <string>
 
 #include <unistd.h>
@@ -60,6 +63,68 @@ TEST(EpisodeSummaryTest, TheJsonSaysWhatTheResultSays) {
   EXPECT_TRUE(j["axes"]["q3"]["overshoot_pct"].is_null());
   EXPECT_TRUE(j["axes"]["q1"]["rise_time_s"].is_number());
   EXPECT_TRUE(j.contains("units") && j["units"].is_object());
+}
+
+// trajectory*.csv's numbers are written by std::to_chars, and must be the text printf's "%.2f" (t)
+// and "%.9g" (every other column) gave before, byte for byte: users' scripts read these files.
+// Values over the whole range of doubles, both signs and zeros, the ties of the last digit,
+// subnormals, the largest double, infinities and NaN.
+TEST(EpisodeSummaryTest, TrajectoryCsvNumbersAreWhatPrintfWrites) {
+  std::mt19937_64 rng(20261222);
+  std::uniform_real_distribution<double> exponent(-310.0, 308.0), mantissa(-10.0, 10.0);
+  std::vector<double> values = {0.0, -0.0, 0.1, -0.5, 1e-5, 1e-4, 123456789.5, 1234567895.0,
+                                0.0000123456785, 5e-324, 2.2250738585072014e-308,
+                                std::numeric_limits<double>::max(),
+                                std::numeric_limits<double>::infinity(),
+                                -std::numeric_limits<double>::infinity(),
+                                std::numeric_limits<double>::quiet_NaN(),
+                                -std::numeric_limits<double>::quiet_NaN()};
+  for (int i = 0; i < 3000; ++i) values.push_back(mantissa(rng) * std::pow(10.0, exponent(rng)));
+  std::vector<double> times = {0.0, 0.005, 0.015, 0.125, 1499.995, 1500.0, 1e20, 1e300, -0.0};
+  std::uniform_real_distribution<double> time(0.0, 2000.0);
+  while (times.size() * 18 < values.size()) times.push_back(time(rng));
+  sim::Trajectory tr;
+  size_t next = 0;
+  auto draw = [&] {
+    const double x = values[next % values.size()], y = values[(next + 1) % values.size()],
+                 z = values[(next + 2) % values.size()];
+    next += 3;
+    return sim::Vec3(x, y, z);
+  };
+  for (double t : times) {
+    tr.t.push_back(t);
+    tr.q.push_back(draw());
+    tr.p.push_back(draw());
+    tr.tau.push_back(draw());
+    tr.z3.push_back(draw());
+    tr.tau_commanded.push_back(draw());
+    tr.disturbance.push_back(draw());
+  }
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("printf-" + std::to_string(::getpid()) + ".csv")).string();
+  ASSERT_TRUE(WriteTrajectoryCsv(path, tr).ok());
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);  // the header
+  auto g9 = [](std::string& out, const sim::Vec3& v) {
+    char buffer[64];
+    for (int k = 0; k < 3; ++k) {
+      std::snprintf(buffer, sizeof buffer, ",%.9g", v[k]);
+      out += buffer;
+    }
+  };
+  for (size_t i = 0; i < tr.t.size(); ++i) {
+    ASSERT_TRUE(std::getline(in, line)) << "row " << i;
+    std::vector<char> t(static_cast<size_t>(std::snprintf(nullptr, 0, "%.2f", tr.t[i])) + 1);
+    std::snprintf(t.data(), t.size(), "%.2f", tr.t[i]);
+    std::string want = t.data();
+    for (const auto* column : {&tr.q, &tr.p, &tr.tau, &tr.z3, &tr.tau_commanded, &tr.disturbance}) {
+      g9(want, (*column)[i]);
+    }
+    EXPECT_EQ(line, want) << "row " << i;
+  }
+  EXPECT_FALSE(std::getline(in, line));
+  std::filesystem::remove(path);
 }
 
 TEST(EpisodeSummaryTest, TrajectoryCsvHoldsEverySampleAndColumn) {
