@@ -1,5 +1,5 @@
-// Dormand-Prince episodes of every state layout in SIMD lanes (episode_batch.hpp). The
-// step control is AdaptiveDriver's (integrators.hpp) and the episode loop Integrate's
+// Dormand-Prince and DOP853 episodes of every state layout in SIMD lanes (episode_batch.hpp).
+// The step control is AdaptiveDriver's (integrators.hpp) and the episode loop Integrate's
 // (episode_loop.hpp), per lane; the trial step's stages, right-hand sides and error norm are
 // vector operations over all lanes.
 #include "worker/sim/episode_batch.hpp"
@@ -57,7 +57,7 @@ struct Lane {
   double t = 0.0, t_prev = 0.0, h = 0.0, last_h = 0.0, err_prev = kErrPrevFloor;
   double rtol = 0.0, atol = 0.0, max_step = 0.0, pi_beta = 0.0;
   bool in_step = false;  // between a Step's first trial and its acceptance
-  bool dense_ready = false;  // DOP853: the last accepted step's continuous extension is built
+  bool dense_ready = false;  // DOP853: dense_ holds this lane's last accepted step's extension
   bool rejected = false;
   bool last = false;     // the trial ends the phase
   double trial_h = 0.0;
@@ -447,6 +447,7 @@ class LaneIntegrator {
   void Dop853Dense(int l) {
     Lane& lane = lanes_[l];
     if (lane.dense_ready) return;
+    for (Lane& other : lanes_) other.dense_ready = false;  // dense_ holds one lane's extension
     lane.dense_ready = true;
     const double h = lane.last_h;
     double k[16][N];
@@ -575,7 +576,8 @@ class LaneIntegrator {
   T t_{}, h_{}, rtol_{}, atol_{}, err_{};
   T x_[N]{}, f_[N]{}, x_old_[N]{}, stage_[N]{}, x_new_[N]{};
   T k_[kStagesKept][N]{};  // the trial step's stages; k_[0] = f at its start
-  double dense_[7][N]{};   // DOP853: lane 0's continuous extension (Dop853Dense)
+  // DOP853: the continuous extension of the lane whose dense_ready is set (Dop853Dense).
+  double dense_[7][N]{};
 };
 
 template <int N, int W, Method M>

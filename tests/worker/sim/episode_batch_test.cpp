@@ -145,7 +145,6 @@ std::vector<EpisodeSpec> MixedSpecs() {
   return specs;
 }
 
-
 TEST(EpisodeBatchTest, EveryLaneGivesTheBitsOfItsEpisodeAloneAtEveryWidth) {
   const std::vector<EpisodeSpec> specs = MixedSpecs();
   ASSERT_GE(specs.size(), 20u);
