@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <utility>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -53,14 +54,20 @@ void RunInProcessAndOverDds(const std::string& dir) {
   ASSERT_EQ(dds.exit_code, 0) << dds.err;
 }
 
+// The two runs' best.json (in process, over DDS), which must give the same best cost and gains.
+std::pair<nlohmann::json, nlohmann::json> BestsOf(const std::string& dir) {
+  auto a = nlohmann::json::parse(Slurp(dir + "/local/best.json"));
+  auto b = nlohmann::json::parse(Slurp(dir + "/dds/best.json"));
+  EXPECT_EQ(a["cost"], b["cost"]);
+  EXPECT_EQ(a["gains"], b["gains"]);
+  return {std::move(a), std::move(b)};
+}
+
 TEST(DdsScenariosTest, EachScenarioIsATaskAndTheResultMatchesInProcess) {
   const std::string dir = FreshDir("dds-scenarios");
   std::ofstream(dir + "/c.textproto") << kConfig;
   ASSERT_NO_FATAL_FAILURE(RunInProcessAndOverDds(dir));
-  const auto a = nlohmann::json::parse(Slurp(dir + "/local/best.json"));
-  const auto b = nlohmann::json::parse(Slurp(dir + "/dds/best.json"));
-  EXPECT_EQ(a["cost"], b["cost"]);
-  EXPECT_EQ(a["gains"], b["gains"]);
+  const auto [a, b] = BestsOf(dir);
   EXPECT_EQ(b["scenarios"].size(), 3u);
   EXPECT_EQ(Core(dir + "/local/evaluations.csv"), Core(dir + "/dds/evaluations.csv"));
   // Three jobs per candidate went out (cache misses only: the cache sits in front of DDS).
@@ -80,10 +87,7 @@ constraint { kind: THRUSTER_USAGE axis: X max: 1 }
 constraint { kind: SETTLING_TIME axis: Y max: 200 }
 )";
   ASSERT_NO_FATAL_FAILURE(RunInProcessAndOverDds(dir));
-  const auto a = nlohmann::json::parse(Slurp(dir + "/local/best.json"));
-  const auto b = nlohmann::json::parse(Slurp(dir + "/dds/best.json"));
-  EXPECT_EQ(a["cost"], b["cost"]);
-  EXPECT_EQ(a["gains"], b["gains"]);
+  const auto [a, b] = BestsOf(dir);
   EXPECT_EQ(a["constraints"], b["constraints"]);
   ASSERT_TRUE(b["constraints"].contains("feasible"));
   const std::string rows = Core(dir + "/dds/evaluations.csv");
@@ -116,10 +120,7 @@ TEST(DdsScenariosTest, APrunedRunWithoutTheCacheMatchesInProcess) {
                  "optimizer { swarm_size: 12 max_iterations: 10 seed: 4 cache: false }");
   std::ofstream(dir + "/c.textproto") << config;
   ASSERT_NO_FATAL_FAILURE(RunInProcessAndOverDds(dir));
-  const auto a = nlohmann::json::parse(Slurp(dir + "/local/best.json"));
-  const auto b = nlohmann::json::parse(Slurp(dir + "/dds/best.json"));
-  EXPECT_EQ(a["cost"], b["cost"]);
-  EXPECT_EQ(a["gains"], b["gains"]);
+  const auto [a, b] = BestsOf(dir);
   EXPECT_EQ(a["rhs_evaluations"], b["rhs_evaluations"]);
   EXPECT_EQ(a["episodes_pruned"], b["episodes_pruned"]);
   EXPECT_GT(b["episodes_pruned"].get<int64_t>(), 0);
